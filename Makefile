@@ -1,0 +1,66 @@
+# swarm_clf: the two set-up commands are `make demo` (the main job) and `make test`.
+# Each creates or reuses the project venv (.venv, pinned wheels), builds the colcon
+# workspace, then does its job. Nothing is reinstalled or rebuilt when nothing changed.
+# With a sourced ROS 2 Jazzy (ROS_DISTRO=jazzy) no ros-jazzy-* wheel is installed: the
+# venv sees the system's packages and only gets requirements-py.txt.
+
+SHELL := /bin/bash
+.SHELLFLAGS := -eo pipefail -c
+PYTHON ?= python3.11
+VENV := .venv
+STAMPS := .stamps
+ENV := . tools/env.sh $(CURDIR)
+SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
+
+# Main job options (make demo N=10 DURATION=60 STRATEGY=sa SEED=3)
+N ?= 6
+DURATION ?= 40.0
+STRATEGY ?= clf_ca
+SEED ?= 1
+RUN ?= demo
+
+.PHONY: all venv build demo test lint clean
+all: build
+
+ifeq ($(ROS_DISTRO),jazzy)
+$(STAMPS)/venv: requirements-py.txt
+	mkdir -p $(STAMPS)
+	$(PYTHON) -m venv --system-site-packages $(VENV)
+	$(VENV)/bin/pip install -q -r requirements-py.txt
+	touch $@
+else
+$(STAMPS)/venv: requirements.txt requirements-py.txt constraints.txt
+	mkdir -p $(STAMPS)
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q -c constraints.txt -r requirements.txt -r requirements-py.txt
+	touch $@
+endif
+venv: $(STAMPS)/venv
+
+# Build with the venv (or the sourced distro) on the path, but not this workspace's
+# install/: colcon records what was sourced at build time.
+$(STAMPS)/build: $(STAMPS)/venv $(SRC_FILES)
+	. tools/env.sh $(CURDIR) build; \
+	  colcon build --event-handlers console_cohesion- summary+ --cmake-args -DBUILD_TESTING=OFF
+	touch $@
+build: $(STAMPS)/build
+
+demo: $(STAMPS)/build
+	$(ENV); python scripts/run_demo.py --num-robots $(N) --duration $(DURATION) \
+	  --strategy $(STRATEGY) --seed $(SEED) --run-name $(RUN)
+
+# Each package's tests run from the package folder (the ament linters check the current
+# directory, as under `colcon test`), then the tests that span packages. pytest exits 5
+# when it collects nothing, which fails the target.
+test: $(STAMPS)/build
+	$(ENV); for pkg in swarm_kinematic_sim swarm_clf_controller; do \
+	  (cd src/$$pkg && python -m pytest -p no:cacheprovider -q test) || exit $$?; \
+	done
+	$(ENV); python -m pytest -p no:cacheprovider -q test
+
+clean:
+	rm -rf build install log $(STAMPS) .ros .pytest_cache
+	find . -name __pycache__ -not -path './$(VENV)/*' -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV)

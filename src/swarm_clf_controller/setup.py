@@ -1,0 +1,30 @@
+"""Install the swarm_clf_controller ament_python package."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'swarm_clf_controller'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='swarm_clf developers',
+    maintainer_email='swarm-clf@example.com',
+    description='Central switched-CLF aggregation controller, metrics recorder and analysis.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'controller_node = swarm_clf_controller.controller_node:main',
+            'metrics_node = swarm_clf_controller.metrics_node:main',
+        ],
+    },
+)

@@ -1,0 +1,21 @@
+# One decision of the central controller: the switching string Sigma (the paper's eq. 25
+# and Figure 4b). Published by controller_node on /swarm/switching_string, one per step.
+
+# stamp: sample time of the poses the decision was computed from. frame_id: unused.
+std_msgs/Header header
+
+# sigma_i for robot i = 0 .. N-1: false = mode 0 (rotate in place),
+# true = mode 1 (roto-translate on a circle) [bit].
+bool[] modes
+
+# Per-robot coefficient g_i of V-dot = sum_i sigma_i g_i (eq. 11, 15, 22-23): the value
+# the sign rule tested. NaN for robots not decided (stale pose) and for "sa".
+# Unit: the unit of V per second.
+float64[] g
+
+# Indices of the robots whose pose was missing or older than the timeout at this
+# decision; they were sent mode 0.
+uint32[] stale
+
+# Wall time the controller spent computing this decision [s].
+float64 compute_time

@@ -1,0 +1,29 @@
+"""Install the swarm_kinematic_sim ament_python package."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'swarm_kinematic_sim'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='swarm_clf developers',
+    maintainer_email='swarm-clf@example.com',
+    description='Kinematic simulator of N two-mode unicycle robots and the shared robot model.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'simulator_node = swarm_kinematic_sim.simulator_node:main',
+        ],
+    },
+)
