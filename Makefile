@@ -41,7 +41,7 @@ venv: $(STAMPS)/venv
 # install/: colcon records what was sourced at build time.
 $(STAMPS)/build: $(STAMPS)/venv $(SRC_FILES)
 	. tools/env.sh $(CURDIR) build; \
-	  colcon build --event-handlers console_cohesion- summary+ --cmake-args -DBUILD_TESTING=OFF
+	  colcon build --symlink-install --event-handlers console_cohesion- summary+ --cmake-args -DBUILD_TESTING=OFF
 	touch $@
 build: $(STAMPS)/build
 
