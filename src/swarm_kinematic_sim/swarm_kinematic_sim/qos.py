@@ -1,0 +1,38 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Named QoS profiles of the swarm graph, and why each is chosen."""
+
+from __future__ import annotations
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+#: Poses, mode bits, switching strings and metrics, for publishers and subscribers alike.
+#: Reliable with KEEP_ALL history: in lockstep the simulator bursts as fast as the CPU
+#: allows, and a bag must hold exactly what was published, so no sample may be dropped
+#: before every reader has it (a slow reader back-pressures instead). On live robots the
+#: rate is only 1/T, so the queue stays short. A reliable subscription matches reliable
+#: publishers only.
+DATA_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_ALL,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+#: /clock, as rclpy's TimeSource expects it (depth 1: only the latest time matters).
+CLOCK_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+)
