@@ -36,3 +36,12 @@ CLOCK_QOS = QoSProfile(
     depth=1,
     reliability=ReliabilityPolicy.RELIABLE,
 )
+
+#: /swarm/simulator_info: latched (transient local, depth 1), so a recorder that starts
+#: after the simulator still receives the run's description.
+INFO_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)

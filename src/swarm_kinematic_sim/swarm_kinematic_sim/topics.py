@@ -22,6 +22,8 @@ all take their names from here.
 - ``/swarm/switching_string``  swarm_interfaces/msg/SwitchingString (controller)
 - ``/swarm/metrics``  swarm_interfaces/msg/SwarmMetrics (metrics node)
 - ``/clock``  rosgraph_msgs/msg/Clock, simulated time in lockstep (simulator)
+- ``/swarm/simulator_info``  std_msgs/msg/String, latched JSON: seed, initial poses,
+  parameters and timing of the simulation (simulator), so a recorder can store them
 """
 
 from __future__ import annotations
@@ -32,12 +34,14 @@ DEFAULT_PREFIX = 'robot'
 SWITCHING_STRING_TOPIC = '/swarm/switching_string'
 METRICS_TOPIC = '/swarm/metrics'
 CLOCK_TOPIC = '/clock'
+SIMULATOR_INFO_TOPIC = '/swarm/simulator_info'
 
 POSE_TYPE = 'geometry_msgs/msg/PoseStamped'
 MODE_TYPE = 'std_msgs/msg/Bool'
 SWITCHING_STRING_TYPE = 'swarm_interfaces/msg/SwitchingString'
 METRICS_TYPE = 'swarm_interfaces/msg/SwarmMetrics'
 CLOCK_TYPE = 'rosgraph_msgs/msg/Clock'
+SIMULATOR_INFO_TYPE = 'std_msgs/msg/String'
 
 _PREFIX_RE = re.compile(r'^[A-Za-z][A-Za-z0-9_]*$')
 

@@ -1,0 +1,222 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""controller_node: the central switched-CLF controller with its one-bit downlink.
+
+Subscribes to every robot's pose, decides only on a complete set of poses with one stamp
+(see :mod:`swarm_clf_controller.pose_sets`), computes the switching string Sigma with the
+selected strategy and publishes each robot's bit on ``/<prefix>_<i>/mode`` and the
+whole string on ``/swarm/switching_string``. Nothing that arrives on a topic can stop
+it: a malformed pose is rejected with a warning, a robot whose pose is missing gets
+mode 0 and the others go on.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from std_msgs.msg import Bool
+from swarm_interfaces.msg import SwitchingString
+from swarm_kinematic_sim import topics
+from swarm_kinematic_sim.messages import pose_fields, poses_from_fields, time_from_ns
+from swarm_kinematic_sim.params import SwarmClfError, validate_target
+from swarm_kinematic_sim.qos import DATA_QOS
+from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
+                                            swarm_params_from)
+
+from swarm_clf_controller.pose_sets import Offer, PoseCollector
+from swarm_clf_controller.strategies import decide, STRATEGIES
+
+NODE_SPECS = {
+    'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
+    'robot_prefix': Spec('robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)',
+                         read_only=True),
+    'strategy': Spec('clf_ca', 'Switching law: clf (eq. 8-13), clf_ca (collision avoidance, '
+                     'eq. 17-23), clf_track (clf_ca plus target tracking, eq. 24) or sa '
+                     '(Gauci et al. baseline)', choices=STRATEGIES),
+    'target_x': Spec(0.0, 'clf_track: x of the target point p_o [m]', -1e6, 1e6),
+    'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
+    'pose_timeout': Spec(0.2, 'Wall time to wait for the rest of a pose set after its first '
+                         'pose; robots still missing get mode 0 [s]', 0.001, 60.0),
+    'stats_period': Spec(10.0, 'Wall period of the decision-time log line [s]', 0.1, 3600.0),
+}
+
+
+class ControllerNode(Node):
+    """Central controller; see the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('controller_node', **kwargs)
+        self._specs = {**swarm_param_specs(), **NODE_SPECS}
+        self._values = declare(self, self._specs)
+        self._apply(self._values)
+        install_guard(self, self._specs, self._values, self._apply)
+        n = self._values['num_robots']
+        self.num_robots = n
+        prefix = topics.check_prefix(self._values['robot_prefix'])
+        self.prefix = prefix
+        self.collector = PoseCollector(n, self._values['pose_timeout'])
+        self._mode_pubs = [self.create_publisher(Bool, topics.mode_topic(i, prefix), DATA_QOS)
+                           for i in range(n)]
+        self._string_pub = self.create_publisher(
+            SwitchingString, topics.SWITCHING_STRING_TOPIC, DATA_QOS)
+        self._subs = [self.create_subscription(
+            PoseStamped, topics.pose_topic(i, prefix), self._pose_callback(i), DATA_QOS)
+            for i in range(n)]
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._poll_timer = self.create_timer(
+            min(0.05, self._values['pose_timeout'] / 2), self._poll, clock=steady)
+        self._scan_timer = self.create_timer(2.0, self._scan_unknown_robots, clock=steady)
+        self._stats_timer = self.create_timer(self._values['stats_period'], self._log_stats,
+                                              clock=steady)
+        self._known_unknown: set[str] = set()
+        self._last_message: SwitchingString | None = None
+        self._compute_times: list[float] = []
+        self.decisions = 0
+        self.rejected = 0
+        self.get_logger().info(
+            f'{n} robots on /{prefix}_<i>/pose, strategy {self.strategy}, '
+            f'pose timeout {self._values["pose_timeout"]} s')
+
+    def _apply(self, candidate: dict) -> None:
+        """Validate and take a full set of parameter values (start-up or runtime)."""
+        params = swarm_params_from(candidate)
+        target = None
+        if candidate['strategy'] == 'clf_track':
+            target = validate_target((candidate['target_x'], candidate['target_y']))
+        self.params, self.strategy, self.target = params, candidate['strategy'], target
+
+    def _pose_callback(self, index: int):
+        def callback(msg: PoseStamped) -> None:
+            try:
+                stamp_ns, row = pose_fields(msg)
+            except ValueError as exc:
+                self.rejected += 1
+                self.get_logger().warn(f'rejected pose of robot {index}: {exc}',
+                                       throttle_duration_sec=2.0)
+                return
+            fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
+            if fate is Offer.BACKWARDS:
+                self.rejected += 1
+                self.get_logger().warn(
+                    f'rejected pose of robot {index}: stamp {stamp_ns} ns runs backwards',
+                    throttle_duration_sec=2.0)
+            elif fate is Offer.DUPLICATE and self._last_message is not None:
+                self._publish(self._last_message)
+            for pose_set in closed:
+                self._decide(pose_set)
+        return callback
+
+    def _poll(self) -> None:
+        pose_set = self.collector.poll(time.monotonic())
+        if pose_set is not None:
+            self._decide(pose_set)
+
+    def _decide(self, pose_set) -> None:
+        start = time.perf_counter()
+        n = self.num_robots
+        modes = np.zeros(n, dtype=bool)
+        g = np.full(n, np.nan)
+        if pose_set.newly_absent:
+            self.get_logger().warn(
+                f'no pose from robots {list(pose_set.newly_absent)} within '
+                f'{self._values["pose_timeout"]} s: mode 0 until they report again',
+                throttle_duration_sec=5.0)
+        if pose_set.present.size >= 2:
+            poses = poses_from_fields(pose_set.rows)
+            try:
+                result = decide(self.strategy, poses, self.params, target=self.target)
+            except (SwarmClfError, ArithmeticError, ValueError) as exc:
+                self.get_logger().error(f'decision failed, all robots mode 0: {exc!r}',
+                                        throttle_duration_sec=2.0)
+            else:
+                modes[pose_set.present] = result.sigma
+                g[pose_set.present] = result.g
+        else:
+            self.get_logger().warn('fewer than 2 robots report: all robots mode 0',
+                                   throttle_duration_sec=5.0)
+        msg = SwitchingString()
+        msg.header.stamp = time_from_ns(pose_set.stamp_ns)
+        msg.modes = modes.tolist()
+        msg.g = g.tolist()
+        msg.stale = [int(i) for i in pose_set.stale]
+        msg.compute_time = time.perf_counter() - start
+        self._compute_times.append(msg.compute_time)
+        self.decisions += 1
+        self._last_message = msg
+        self._publish(msg)
+
+    def _publish(self, msg: SwitchingString) -> None:
+        for pub, bit in zip(self._mode_pubs, msg.modes):
+            pub.publish(Bool(data=bool(bit)))
+        self._string_pub.publish(msg)
+
+    def _scan_unknown_robots(self) -> None:
+        """Warn once about pose topics of robots this controller does not know."""
+        for name, _types in self.get_topic_names_and_types():
+            index = topics.robot_index(name, self.prefix)
+            if (index is not None and index >= self.num_robots and name.endswith('/pose')
+                    and name not in self._known_unknown):
+                self._known_unknown.add(name)
+                self.get_logger().warn(
+                    f'ignoring {name}: robot {index} is unknown (num_robots = '
+                    f'{self.num_robots})')
+
+    @property
+    def unknown_robot_topics(self) -> set[str]:
+        """Pose topics of unknown robots seen so far."""
+        return set(self._known_unknown)
+
+    def _log_stats(self) -> None:
+        times = self._compute_times
+        if times:
+            self.get_logger().info(
+                f'{self.decisions} decisions; decision time median '
+                f'{1e3 * statistics.median(times):.3f} ms, max {1e3 * max(times):.3f} ms '
+                f'over the last {len(times)}; {self.rejected} poses rejected')
+            self._compute_times = []
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run swarm_clf_controller controller_node``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ControllerNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (SwarmClfError, ValueError, ParameterException) as exc:
+        print(f'controller_node: {exc}', file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,268 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""metrics_node: per-step swarm metrics, and the recorder of the run's MCAP bag.
+
+At every step (a complete pose set plus the switching string of the same stamp) it
+computes kappa, delta, delta~, eta (against delta*(N)), V, V-dot under the applied
+string, the minimum distance and the collision count, and publishes them on
+``/swarm/metrics``. It records every pose, mode bit, switching string, metrics message
+and the simulator's description to a rosbag2 bag in MCAP storage under
+``<bag_dir>/<run_name>/``, taking raw CDR from raw subscriptions and writing it with
+rosbags. Each message is stored at its header stamp (messages without a header: at the
+newest stamp seen), so a lockstep bag's timing is exactly the simulated time.
+SIGINT or SIGTERM close the bag cleanly (with its metadata.yaml).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import time
+
+from geometry_msgs.msg import PoseStamped
+import numpy as np
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Bool, String
+from swarm_interfaces.msg import SwarmMetrics, SwitchingString
+from swarm_kinematic_sim import topics
+from swarm_kinematic_sim.messages import ns_from_time, pose_fields, poses_from_fields
+from swarm_kinematic_sim.messages import time_from_ns
+from swarm_kinematic_sim.params import SwarmClfError, validate_target
+from swarm_kinematic_sim.qos import DATA_QOS, INFO_QOS
+from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
+                                            swarm_params_from)
+
+from swarm_clf_controller.bag_io import BagWriter
+from swarm_clf_controller.metrics import compute_metrics
+from swarm_clf_controller.packing import delta_star
+from swarm_clf_controller.pose_sets import Offer, PoseCollector
+from swarm_clf_controller.strategies import decide, STRATEGIES
+
+NODE_SPECS = {
+    'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
+    'robot_prefix': Spec('robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)',
+                         read_only=True),
+    'strategy': Spec('clf_ca', 'Law whose V and V-dot are reported (as the controller\'s)',
+                     choices=STRATEGIES),
+    'target_x': Spec(0.0, 'clf_track: x of the target point p_o [m]', -1e6, 1e6),
+    'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
+    'pose_timeout': Spec(0.2, 'Wall time to wait for the rest of a pose set [s]',
+                         0.001, 60.0),
+    'record': Spec(True, 'Record the run to a bag', read_only=True),
+    'bag_dir': Spec('bags', 'Folder of the bags [path]', read_only=True),
+    'run_name': Spec('', 'Name of the bag folder; empty: run_<date>_<time>', read_only=True),
+    'stop_after': Spec(0.0, 'Close the bag and exit once metrics of this stamp are written '
+                       '[s]; 0 = run until stopped', 0.0, 1e7),
+}
+
+RECORDED_TYPES = {
+    topics.SWITCHING_STRING_TOPIC: SwitchingString,
+    topics.METRICS_TOPIC: SwarmMetrics,
+    topics.SIMULATOR_INFO_TOPIC: String,
+}
+
+
+class MetricsNode(Node):
+    """Metrics and recorder; see the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('metrics_node', **kwargs)
+        self._specs = {**swarm_param_specs(), **NODE_SPECS}
+        self._values = declare(self, self._specs)
+        self._apply(self._values)
+        install_guard(self, self._specs, self._values, self._apply)
+        v = self._values
+        n = self.num_robots = v['num_robots']
+        prefix = topics.check_prefix(v['robot_prefix'])
+        self.delta_star = delta_star(n)
+        self.collector = PoseCollector(n, v['pose_timeout'])
+        self._sets: dict[int, object] = {}
+        self._strings: dict[int, np.ndarray] = {}
+        self.last_stamp_ns = 0
+        self.written_stamp_ns = -1
+        self.metrics_count = 0
+        self.done = False
+        self._metrics_pub = self.create_publisher(SwarmMetrics, topics.METRICS_TOPIC, DATA_QOS)
+        self.bag = None
+        self.bag_path = None
+        if v['record']:
+            name = v['run_name'] or time.strftime('run_%Y%m%d_%H%M%S')
+            self.bag_path = os.path.join(v['bag_dir'], name)
+            self.bag = BagWriter(self.bag_path, run_info=self.run_info())
+            self.bag.add_topic(topics.METRICS_TOPIC, topics.METRICS_TYPE)
+        self._subs = []
+        for i in range(n):
+            self._raw(topics.pose_topic(i, prefix), topics.POSE_TYPE, self._on_pose(i))
+            self._raw(topics.mode_topic(i, prefix), topics.MODE_TYPE, None)
+        self._raw(topics.SWITCHING_STRING_TOPIC, topics.SWITCHING_STRING_TYPE,
+                  self._on_string)
+        self._raw(topics.SIMULATOR_INFO_TOPIC, topics.SIMULATOR_INFO_TYPE, None, INFO_QOS)
+        self.get_logger().info(
+            f'{n} robots, delta*({n}) = {self.delta_star:.4f}, recording to '
+            f'{self.bag_path or "(not recording)"}')
+
+    def run_info(self) -> dict:
+        """Return what this node knows of the run, stored in the bag's metadata."""
+        v = self._values
+        return {
+            'num_robots': v['num_robots'], 'robot_prefix': v['robot_prefix'],
+            'strategy': v['strategy'], 'params': self.params.to_dict(),
+            'target': None if self.target is None else self.target.tolist(),
+            'delta_star': delta_star(v['num_robots']), 'recorder': 'metrics_node',
+        }
+
+    def _apply(self, candidate: dict) -> None:
+        params = swarm_params_from(candidate)
+        target = None
+        if candidate['strategy'] == 'clf_track':
+            target = validate_target((candidate['target_x'], candidate['target_y']))
+        self.params, self.strategy, self.target = params, candidate['strategy'], target
+
+    def _raw(self, topic: str, msgtype: str, handler, qos=DATA_QOS) -> None:
+        """Subscribe raw to `topic`, record every message, then hand it to `handler`."""
+        if self.bag is not None:
+            self.bag.add_topic(topic, msgtype)
+        msg_class = {topics.POSE_TYPE: PoseStamped, topics.MODE_TYPE: Bool,
+                     topics.SIMULATOR_INFO_TYPE: String,
+                     topics.SWITCHING_STRING_TYPE: SwitchingString}[msgtype]
+
+        def callback(data: bytes) -> None:
+            msg = None
+            if handler is not None:
+                try:
+                    msg = deserialize_message(data, msg_class)
+                except Exception as exc:  # noqa: BLE001 - a foreign payload must not kill us
+                    self.get_logger().warn(f'undecodable message on {topic}: {exc!r}',
+                                           throttle_duration_sec=2.0)
+            stamp = self.last_stamp_ns
+            if msg is not None and hasattr(msg, 'header'):
+                stamp = max(0, ns_from_time(msg.header.stamp))
+                self.last_stamp_ns = max(self.last_stamp_ns, stamp)
+            if self.bag is not None:
+                self.bag.write(topic, stamp, bytes(data))
+            if msg is not None:
+                handler(msg)
+
+        self._subs.append(self.create_subscription(msg_class, topic, callback, qos, raw=True))
+
+    def _on_pose(self, index: int):
+        def handler(msg: PoseStamped) -> None:
+            try:
+                stamp_ns, row = pose_fields(msg)
+            except ValueError:
+                return  # recorded as received; the controller warns about it
+            fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
+            if fate is Offer.ACCEPTED:
+                for pose_set in closed:
+                    self._sets[pose_set.stamp_ns] = pose_set
+                    self._try_publish(pose_set.stamp_ns)
+        return handler
+
+    def _on_string(self, msg: SwitchingString) -> None:
+        stamp = ns_from_time(msg.header.stamp)
+        self._strings[stamp] = np.asarray(msg.modes, dtype=bool)
+        self._try_publish(stamp)
+
+    def _try_publish(self, stamp_ns: int) -> None:
+        pose_set = self._sets.get(stamp_ns)
+        sigma = self._strings.get(stamp_ns)
+        if pose_set is None or sigma is None:
+            return
+        del self._sets[stamp_ns], self._strings[stamp_ns]
+        for old in [s for s in self._sets if s < stamp_ns]:
+            del self._sets[old]
+        for old in [s for s in self._strings if s < stamp_ns]:
+            del self._strings[old]
+        self.publish_metrics(pose_set, sigma)
+
+    def publish_metrics(self, pose_set, sigma: np.ndarray) -> None:
+        """Compute, publish and record the metrics of one decided step."""
+        msg = SwarmMetrics()
+        msg.header.stamp = time_from_ns(pose_set.stamp_ns)
+        msg.header.frame_id = 'world'
+        msg.num_robots = int(pose_set.present.size)
+        msg.strategy = self.strategy
+        msg.delta_star = float(delta_star(max(2, pose_set.present.size)))
+        if pose_set.present.size >= 2:
+            poses = poses_from_fields(pose_set.rows)
+            m = compute_metrics(poses, self.params)
+            msg.kappa, msg.delta, msg.delta_tilde = m.kappa, m.delta, m.delta_tilde
+            msg.eta, msg.min_distance = m.eta, m.min_distance
+            msg.collisions = int(m.collisions)
+            law = decide(self.strategy, poses, self.params, target=self.target)
+            applied = sigma[pose_set.present] if sigma.size == self.num_robots else law.sigma
+            msg.v = float(law.v)
+            msg.v_dot = float(np.sum(np.where(applied, law.g, 0.0)))
+        else:
+            for name in ('kappa', 'delta', 'delta_tilde', 'eta', 'v', 'v_dot', 'min_distance'):
+                setattr(msg, name, float('nan'))
+        data = serialize_message(msg)
+        self._metrics_pub.publish(data)
+        if self.bag is not None:
+            self.bag.write(topics.METRICS_TOPIC, pose_set.stamp_ns, data)
+        self.metrics_count += 1
+        self.written_stamp_ns = pose_set.stamp_ns
+        stop = self._values['stop_after']
+        period_ns = int(round(self.params.T * 1e9))
+        if stop > 0 and pose_set.stamp_ns >= int(round(stop / self.params.T)) * period_ns:
+            self.done = True
+
+    def close(self) -> None:
+        """Close the bag (idempotent): writes the summary and metadata.yaml."""
+        if self.bag is not None:
+            self.bag.close()
+            self.get_logger().info(
+                f'bag closed: {self.bag_path} ({self.metrics_count} metrics messages)')
+            self.bag = None
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run swarm_clf_controller metrics_node``."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    stop = {'now': False}
+
+    def on_signal(signum, _frame):
+        stop['now'] = True
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    try:
+        node = MetricsNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok() and not node.done and not stop['now']:
+            executor.spin_once(timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (SwarmClfError, ValueError, ParameterException) as exc:
+        print(f'metrics_node: {exc}', file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

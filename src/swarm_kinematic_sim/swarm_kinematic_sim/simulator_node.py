@@ -1,0 +1,245 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""simulator_node: N two-mode unicycle robots integrated by the core dynamics.
+
+Publishes every robot's pose on ``/<prefix>_<i>/pose`` and applies the latest bit of
+``/<prefix>_<i>/mode`` (a robot that never received one rotates in place, mode 0).
+
+Timing modes:
+- ``realtime``: a wall-clock timer steps the swarm every T seconds (live use).
+- ``lockstep``: step k is published with its ``/clock`` time k*T; the simulator
+  advances only when it holds a bit, computed from step k, for every robot. Runs are
+  deterministic and as fast as the CPU allows.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import numpy as np
+import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rcl_interfaces.msg import ParameterType
+from rosgraph_msgs.msg import Clock as ClockMsg
+from geometry_msgs.msg import PoseStamped
+from std_msgs.msg import Bool, String
+from swarm_interfaces.msg import SwitchingString
+
+from swarm_kinematic_sim import topics
+from swarm_kinematic_sim.dynamics import step
+from swarm_kinematic_sim.initial import random_poses
+from swarm_kinematic_sim.messages import ns_from_time, pose_messages, time_from_ns
+from swarm_kinematic_sim.params import SwarmClfError, SwarmParams, validate_poses
+from swarm_kinematic_sim.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
+from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
+                                            swarm_params_from)
+
+TIMING_MODES = ('lockstep', 'realtime')
+
+NODE_SPECS = {
+    'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
+    'robot_prefix': Spec('robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)',
+                         read_only=True),
+    'seed': Spec(1, 'Seed of the random initial poses', 0, 2**31 - 1, read_only=True),
+    'initial_poses': Spec(
+        None, 'Explicit initial poses [x0, y0, theta0, x1, ...] in m, m, rad (3 N values); '
+        'empty: random poses from seed', read_only=True,
+        array_type=ParameterType.PARAMETER_DOUBLE_ARRAY),
+    'arena_width': Spec(3.2, 'Width of the initial-position rectangle [m]', 0.0, 1e4,
+                        read_only=True),
+    'arena_height': Spec(2.0, 'Height of the initial-position rectangle [m]', 0.0, 1e4,
+                         read_only=True),
+    'timing_mode': Spec('lockstep', 'Timing: lockstep (as fast as the controller answers, '
+                        'with /clock) or realtime (wall-clock timer at T)',
+                        choices=TIMING_MODES, read_only=True),
+    'duration': Spec(40.0, 'Simulated time to run before the node exits [s]; 0 = forever',
+                     0.0, 1e7),
+    'min_subscribers': Spec(1, 'Lockstep: subscribers each pose topic needs before step 0 '
+                            '(e.g. 2 for controller and recorder)', 0, 100),
+    'resend_period': Spec(0.5, 'Lockstep: wall time after which an unanswered step is '
+                          'published again [s]', 0.01, 60.0),
+}
+
+
+class SimulatorNode(Node):
+    """Integrates the swarm and publishes poses; see the module docstring."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__('simulator_node', **kwargs)
+        self._specs = {**swarm_param_specs(), **NODE_SPECS}
+        self._values = declare(self, self._specs)
+        self.params = swarm_params_from(self._values)
+        install_guard(self, self._specs, self._values, self._apply)
+        v = self._values
+        n = v['num_robots']
+        prefix = topics.check_prefix(v['robot_prefix'])
+        if v['initial_poses']:
+            flat = np.asarray(v['initial_poses'], dtype=float)
+            if flat.size != 3 * n:
+                raise SwarmClfError(
+                    f'parameter initial_poses has {flat.size} values: need 3 * num_robots '
+                    f'= {3 * n} ([x, y, theta] per robot)')
+            self.poses = validate_poses(flat.reshape(n, 3), n=n)
+        else:
+            self.poses = random_poses(n, seed=v['seed'], width=v['arena_width'],
+                                      height=v['arena_height'], params=self.params)
+        self.lockstep = v['timing_mode'] == 'lockstep'
+        self.k = 0
+        self.period_ns = int(round(self.params.T * 1e9))
+        self.modes = np.zeros(n, dtype=bool)
+        self._answered = np.zeros(n, dtype=bool)
+        self.done = False
+        self._pose_pubs = [self.create_publisher(
+            PoseStamped, topics.pose_topic(i, prefix), DATA_QOS) for i in range(n)]
+        self._subs = [self.create_subscription(
+            Bool, topics.mode_topic(i, prefix), self._mode_callback(i), DATA_QOS)
+            for i in range(n)]
+        self._string_bits = None
+        if self.lockstep:
+            self._string_sub = self.create_subscription(
+                SwitchingString, topics.SWITCHING_STRING_TOPIC, self._string_callback,
+                DATA_QOS)
+        self._clock_pub = self.create_publisher(ClockMsg, topics.CLOCK_TOPIC, CLOCK_QOS)
+        self._info_pub = self.create_publisher(String, topics.SIMULATOR_INFO_TOPIC, INFO_QOS)
+        self._info_pub.publish(String(data=json.dumps(self.info())))
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._last_publish = None
+        if self.lockstep:
+            self._timer = self.create_timer(min(0.05, v['resend_period'] / 2), self._watchdog,
+                                            clock=steady)
+        else:
+            self._timer = self.create_timer(self.params.T, self._realtime_tick, clock=steady)
+            self._publish_step()
+        self.get_logger().info(
+            f'{n} robots, {v["timing_mode"]}, T = {self.params.T} s, '
+            f'integrator {self.params.integrator}, duration {v["duration"]} s')
+
+    def info(self) -> dict:
+        """Return what a recorder stores about this simulation (JSON-serialisable)."""
+        v = self._values
+        return {
+            'num_robots': v['num_robots'], 'seed': v['seed'], 'timing_mode': v['timing_mode'],
+            'robot_prefix': v['robot_prefix'], 'duration': v['duration'],
+            'arena': [v['arena_width'], v['arena_height']],
+            'explicit_initial_poses': bool(v['initial_poses']),
+            'initial_poses': self.poses.tolist() if self.k == 0 else None,
+            'params': self.params.to_dict(),
+        }
+
+    def _apply(self, candidate: dict) -> None:
+        self.params = swarm_params_from(candidate)
+
+    @property
+    def final_step(self) -> int | None:
+        """Index of the last step to publish, or None to run forever."""
+        duration = self._values['duration']
+        return None if duration <= 0 else int(round(duration / self.params.T))
+
+    def _mode_callback(self, index: int):
+        def callback(msg: Bool) -> None:
+            self.modes[index] = bool(msg.data)
+            self._answered[index] = True
+            if self.lockstep:
+                self._try_advance()
+        return callback
+
+    def _string_callback(self, msg: SwitchingString) -> None:
+        if ns_from_time(msg.header.stamp) == self.k * self.period_ns:
+            self._string_bits = np.asarray(msg.modes, dtype=bool)
+            self._try_advance()
+
+    def _try_advance(self) -> None:
+        bits = self._string_bits
+        if (self._last_publish is not None and bits is not None and not self.done
+                and bits.shape == self.modes.shape and self._answered.all()
+                and np.array_equal(bits, self.modes)):
+            self._advance()
+
+    def _publish_step(self) -> None:
+        t_ns = self.k * self.period_ns
+        self._clock_pub.publish(ClockMsg(clock=time_from_ns(t_ns)))
+        for pub, msg in zip(self._pose_pubs, pose_messages(self.poses, t_ns)):
+            pub.publish(msg)
+        self._last_publish = time.monotonic()
+
+    def _advance(self) -> None:
+        """Lockstep: every robot answered step k, so integrate and publish step k + 1."""
+        if self.final_step is not None and self.k >= self.final_step:
+            self.done = True
+            self._timer.cancel()
+            return
+        self.poses = step(self.poses, self.modes, self.params)
+        self.k += 1
+        self._answered[:] = False
+        self._string_bits = None
+        self._publish_step()
+
+    def _watchdog(self) -> None:
+        """Lockstep: start once subscribers are there; resend a step nobody answered."""
+        if self.done:
+            return
+        if self._last_publish is None:
+            needed = self._values['min_subscribers']
+            if all(p.get_subscription_count() >= needed for p in self._pose_pubs):
+                self._publish_step()
+            return
+        if time.monotonic() - self._last_publish > self._values['resend_period']:
+            missing = np.flatnonzero(~self._answered).tolist()
+            self.get_logger().warn(
+                f'step {self.k}: no mode bit yet from robots {missing}; publishing again',
+                throttle_duration_sec=5.0)
+            self._publish_step()
+
+    def _realtime_tick(self) -> None:
+        if self.final_step is not None and self.k >= self.final_step:
+            self.done = True
+            self._timer.cancel()
+            return
+        self.poses = step(self.poses, self.modes, self.params)
+        self.k += 1
+        self._publish_step()
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run swarm_kinematic_sim simulator_node``."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SimulatorNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        while rclpy.ok() and not node.done:
+            executor.spin_once(timeout_sec=0.1)
+        if node.done:
+            node.get_logger().info(f'finished after {node.k} steps ({node.k * node.params.T:.3f} s)')
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except (SwarmClfError, ValueError, ParameterException) as exc:
+        print(f'simulator_node: {exc}', file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

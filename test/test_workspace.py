@@ -1,0 +1,84 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The colcon workspace: messages, installed executables and the ament index."""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+import subprocess
+import sys
+
+from ament_index_python.packages import get_package_prefix, get_packages_with_prefixes
+import pytest
+from rclpy.serialization import deserialize_message, serialize_message
+from swarm_interfaces.msg import SwarmMetrics, SwitchingString
+
+from conftest import WORKSPACE
+
+PACKAGES = ('swarm_interfaces', 'swarm_kinematic_sim', 'swarm_clf_controller')
+EXECUTABLES = {
+    'swarm_kinematic_sim': ('simulator_node',),
+    'swarm_clf_controller': ('controller_node', 'metrics_node'),
+}
+
+
+def test_metrics_message_survives_cdr_round_trip():
+    msg = SwarmMetrics(num_robots=6, strategy='clf_ca', kappa=1.0, delta=12.25,
+                       delta_tilde=5.83, eta=20.6, delta_star=5 - 1 / 6, v=0.5,
+                       v_dot=-0.01, min_distance=0.123, collisions=2)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = 39, 996_000_000
+    back = deserialize_message(serialize_message(msg), SwarmMetrics)
+    assert back == msg
+
+
+def test_switching_string_survives_cdr_round_trip_with_nan():
+    msg = SwitchingString(modes=[True, False, True], g=[-1.5, 0.0, float('nan')],
+                          stale=[2], compute_time=1e-4)
+    back = deserialize_message(serialize_message(msg), SwitchingString)
+    assert back.modes == [True, False, True]
+    assert back.stale.tolist() == [2]
+    assert back.g[:2].tolist() == [-1.5, 0.0] and math.isnan(back.g[2])
+
+
+def test_every_package_is_in_the_ament_index():
+    found = get_packages_with_prefixes()
+    for pkg in PACKAGES:
+        assert pkg in found, f'{pkg} missing from the ament index'
+        assert Path(found[pkg]).resolve().is_relative_to((WORKSPACE / 'install').resolve())
+
+
+@pytest.mark.parametrize('pkg,exe', [(p, e) for p, es in EXECUTABLES.items() for e in es])
+def test_executables_are_where_ros2_run_looks(pkg, exe):
+    path = Path(get_package_prefix(pkg)) / 'lib' / pkg / exe
+    assert path.is_file() and os.access(path, os.X_OK), f'{path} is not an executable'
+    out = subprocess.run([str(path), '--ros-args', '--help'], capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert '--ros-args' in out.stdout
+
+
+@pytest.mark.parametrize('pkg', ['swarm_kinematic_sim', 'swarm_clf_controller'])
+def test_parameter_files_are_installed(pkg):
+    share = Path(get_package_prefix(pkg)) / 'share' / pkg / 'config'
+    assert sorted(p.name for p in share.glob('*.yaml')), f'no YAML in {share}'
+
+
+def test_python_is_the_venv_or_a_ros_install():
+    # The entry points must run with the interpreter that has rclpy.
+    import rclpy
+    assert Path(rclpy.__file__).exists()
+    assert sys.version_info[:2] == (3, 11) or os.environ.get('ROS_DISTRO') == 'jazzy'
