@@ -99,6 +99,7 @@ class MetricsNode(Node):
         self.last_stamp_ns = 0
         self.written_stamp_ns = -1
         self.metrics_count = 0
+        self.last_metrics: SwarmMetrics | None = None
         self.done = False
         self._metrics_pub = self.create_publisher(SwarmMetrics, topics.METRICS_TOPIC, DATA_QOS)
         self.bag = None
@@ -219,6 +220,7 @@ class MetricsNode(Node):
         if self.bag is not None:
             self.bag.write(topics.METRICS_TOPIC, pose_set.stamp_ns, data)
         self.metrics_count += 1
+        self.last_metrics = msg
         self.written_stamp_ns = pose_set.stamp_ns
         stop = self._values['stop_after']
         period_ns = int(round(self.params.T * 1e9))

@@ -178,6 +178,12 @@ class SimulatorNode(Node):
         for pub, msg in zip(self._pose_pubs, pose_messages(self.poses, t_ns)):
             pub.publish(msg)
         self._last_publish = time.monotonic()
+        every = max(1, int(round(5.0 / self.params.T)))
+        if self.k % every == 0:
+            total = self.final_step
+            self.get_logger().info(
+                f'step {self.k}' + (f' of {total}' if total else '')
+                + f': t = {self.k * self.params.T:.2f} s')
 
     def _advance(self) -> None:
         """Lockstep: every robot answered step k, so integrate and publish step k + 1."""
