@@ -1,0 +1,78 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The node graph in one process, lockstep, as the experiment runner uses it."""
+
+from __future__ import annotations
+
+from collections import Counter
+
+import numpy as np
+import pytest
+from swarm_clf_controller.bag_io import read_run
+from swarm_clf_controller.lockstep import run_graph
+from swarm_clf_controller.rollout import rollout
+from swarm_kinematic_sim.geometry import transmit_poses
+from swarm_kinematic_sim.initial import random_poses
+from swarm_kinematic_sim.params import SwarmParams
+
+N = 6
+DURATION = 40.0
+STEPS = int(round(DURATION / 0.033))
+
+
+@pytest.fixture(scope='module')
+def paper_run(tmp_path_factory):
+    """One run of the paper's setting: N = 6, 40 s, clf_ca, seed 7."""
+    bag_dir = tmp_path_factory.mktemp('bags')
+    result = run_graph(num_robots=N, duration=DURATION, strategy='clf_ca', seed=7,
+                       bag_dir=str(bag_dir), run_name='paper')
+    return result, read_run(result.bag_path)
+
+
+def test_paper_run_aggregates_without_collision(paper_run):
+    result, run = paper_run
+    assert result.steps == STEPS
+    final = result.final_metrics
+    assert final.kappa == 1.0
+    assert final.collisions == 0
+    # Paper, Table 2: mean delta~ 5.8 over 100 runs; Fig. 5c keeps every run within a
+    # few units of delta* = 4.83 at 40 s.
+    assert final.delta_star <= final.delta_tilde < 8.0
+    assert np.all(run.metrics['collisions'] == 0)
+
+
+def test_bag_holds_exactly_what_was_published(paper_run):
+    result, run = paper_run
+    counts = Counter(run.topic_counts)
+    for i in range(N):
+        assert counts[f'/robot_{i}/pose'] == STEPS + 1
+        assert counts[f'/robot_{i}/mode'] == STEPS + 1
+    assert counts['/swarm/switching_string'] == STEPS + 1
+    assert counts['/swarm/metrics'] == STEPS + 1
+    assert counts['/swarm/simulator_info'] == 1
+    assert run.poses.shape == (STEPS + 1, N, 3)
+    assert result.decisions == STEPS + 1
+
+
+def test_graph_reproduces_the_core_trajectory_bit_for_bit(paper_run):
+    _result, run = paper_run
+    params = SwarmParams()
+    poses0 = random_poses(N, seed=7, params=params)
+    core = rollout(poses0, params, 'clf_ca', STEPS, observe=transmit_poses)
+    recorded = run.poses
+    # x and y travel as float64 unchanged; theta only as a quaternion.
+    assert np.array_equal(recorded[:, :, :2], core.poses[:, :, :2])
+    assert np.array_equal(recorded[:, :, 2], transmit_poses(core.poses)[..., 2])
+    assert np.array_equal(run.modes[:STEPS], core.modes)
