@@ -1,0 +1,1052 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Write and read the swarm's rosbag2 (MCAP) bags, with rosbags and mcap; no rclpy.
+
+Bag layout (format ``swarm_clf.bag_format`` = "1")
+-------------------------------------------------
+A bag is a rosbag2 directory ``<name>/`` holding ``metadata.yaml`` (rosbag2 version 9)
+and one MCAP file ``<name>.mcap`` (rosbags' writer, uncompressed, CDR messages).
+
+- ``/swarm/run_info`` (std_msgs/msg/String): exactly one message, the first of the
+  bag, whose ``data`` is the run description as JSON (see below). It is written with
+  the log time of the first recorded message (or ``start_time_ns``) and its chunk is
+  flushed to disk at once, so the run description survives a killed writer.
+- ``/<prefix>_<i>/pose`` (geometry_msgs/msg/PoseStamped), ``/<prefix>_<i>/mode``
+  (std_msgs/msg/Bool), ``/swarm/switching_string``, ``/swarm/metrics``, ``/clock``:
+  whatever the recorder subscribed to (names in swarm_kinematic_sim.topics), written
+  as the raw CDR bytes received, with the receive time as log time.
+- ``metadata.yaml`` ``custom_data``: ``swarm_clf.run`` = the same run description JSON,
+  ``swarm_clf.bag_format`` = "1". It is only written by `BagWriter.close`.
+
+The run description (``run_info``) is a JSON object chosen by the recorder. The reader
+uses these keys when present: ``num_robots`` (int), ``robot_prefix`` (str, default
+"robot"), ``strategy`` (str), ``seed`` (int), ``parameters`` (the
+``SwarmParams.to_dict()`` mapping), ``target`` ([x, y] or null), ``duration`` [s] and
+``timing`` ("lockstep" or "realtime"); other keys are kept as they are.
+
+Chunking and killed writers
+---------------------------
+rosbags' MCAP writer keeps messages in an in-memory chunk and only writes it out once it
+exceeds 1 MiB (a constant of rosbags 0.11, not an option), and it writes the summary and
+metadata.yaml only on close. A writer killed with SIGKILL would lose up to 1 MiB, and
+even the schemas if the first chunk was never written. `BagWriter` therefore closes the
+pending chunk itself, through the rosbags storage object's ``close_chunk()``, whenever it
+holds ``chunk_bytes`` bytes or spans ``chunk_period_ns`` of log time, and flushes the
+file after each chunk: a killed writer loses at most the last, unflushed chunk.
+`read_run` recovers such a bag record by record with ``mcap.stream_reader.StreamReader``
+up to the cut, and says so in ``RunData.warnings``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+import re
+import struct
+from typing import Any, Callable, Iterable, Iterator, Mapping
+
+import numpy as np
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+from swarm_kinematic_sim import topics
+from swarm_kinematic_sim.geometry import quaternion_to_yaw
+from swarm_kinematic_sim.params import SwarmClfError
+import yaml
+
+__all__ = [
+    'BAG_FORMAT',
+    'BagError',
+    'BagWriter',
+    'CUSTOM_DATA_KEY',
+    'DEFAULT_CHUNK_BYTES',
+    'DEFAULT_CHUNK_PERIOD_NS',
+    'FORMAT_KEY',
+    'MetricsSeries',
+    'RUN_INFO_TOPIC',
+    'RUN_INFO_TYPE',
+    'RawMessage',
+    'METRIC_FLOAT_FIELDS',
+    'RunData',
+    'SwitchingSeries',
+    'decode_pose_cdr',
+    'encode_run_info',
+    'interface_msg_dir',
+    'iter_bag_topics',
+    'iter_raw_messages',
+    'make_typestore',
+    'read_run',
+    'run_info_value',
+]
+
+#: Topic of the run description (one std_msgs/String, JSON, the first message of a bag).
+RUN_INFO_TOPIC = '/swarm/run_info'
+RUN_INFO_TYPE = 'std_msgs/msg/String'
+#: metadata.yaml custom_data key holding the run description JSON.
+CUSTOM_DATA_KEY = 'swarm_clf.run'
+#: metadata.yaml custom_data key holding the bag layout version.
+FORMAT_KEY = 'swarm_clf.bag_format'
+BAG_FORMAT = '1'
+#: A pending chunk is written out once it holds this many bytes ...
+DEFAULT_CHUNK_BYTES = 256 * 1024
+#: ... or once it spans this much log time [ns].
+DEFAULT_CHUNK_PERIOD_NS = 1_000_000_000
+
+_INTERFACE_PACKAGE = 'swarm_interfaces'
+_INTERFACE_TYPES = (topics.SWITCHING_STRING_TYPE, topics.METRICS_TYPE)
+_POSE_TOPIC_RE = re.compile(r'^/([A-Za-z][A-Za-z0-9_]*?)_(\d+)/pose$')
+
+
+class BagError(SwarmClfError):
+    """A bag is missing, empty, foreign, unreadable, or a writer was misused.
+
+    The message names the bag path and what is wrong with it.
+    """
+
+    def __init__(self, message: str) -> None:
+        """Build the error from its message."""
+        super().__init__(message)
+
+
+# -- type store -------------------------------------------------------------------------
+
+
+def interface_msg_dir() -> Path:
+    """Return the folder holding swarm_interfaces' .msg files.
+
+    The installed share folder (ament_index) when the package is installed, else the
+    source tree next to this package (``src/swarm_interfaces/msg``).
+
+    Raises:
+        BagError: If neither exists.
+
+    """
+    candidates = []
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        candidates.append(Path(get_package_share_directory(_INTERFACE_PACKAGE)) / 'msg')
+    except Exception:  # noqa: BLE001 (not installed, or no ament_index: use the source)
+        pass
+    candidates.append(Path(__file__).resolve().parent.parent.parent / _INTERFACE_PACKAGE
+                      / 'msg')
+    for folder in candidates:
+        if all((folder / f'{name.rsplit("/", 1)[1]}.msg').is_file()
+               for name in _INTERFACE_TYPES):
+            return folder
+    raise BagError('cannot find the swarm_interfaces .msg files in '
+                   + ' or '.join(str(c) for c in candidates))
+
+
+def make_typestore() -> Any:
+    """Return a rosbags Typestore: ROS 2 Jazzy plus the swarm_interfaces messages.
+
+    Returns:
+        A new ``rosbags.typesys.store.Typestore`` (callers may register more types).
+
+    Raises:
+        BagError: If the swarm_interfaces .msg files cannot be found.
+
+    """
+    store = get_typestore(Stores.ROS2_JAZZY)
+    folder = interface_msg_dir()
+    types: dict[str, Any] = {}
+    for name in _INTERFACE_TYPES:
+        text = (folder / f'{name.rsplit("/", 1)[1]}.msg').read_text(encoding='utf-8')
+        types.update(get_types_from_msg(text, name))
+    store.register(types)
+    return store
+
+
+def encode_run_info(run_info: Mapping[str, Any]) -> str:
+    """Return the run description as compact, valid JSON.
+
+    Args:
+        run_info: JSON-serialisable mapping with string keys (no NaN or inf).
+
+    Raises:
+        BagError: If it is not a mapping or not JSON-serialisable.
+
+    """
+    if not isinstance(run_info, Mapping):
+        raise BagError(f'run_info must be a dict, got {type(run_info).__name__}')
+    try:
+        return json.dumps(dict(run_info), allow_nan=False, sort_keys=True,
+                          separators=(',', ':'))
+    except (TypeError, ValueError) as err:
+        raise BagError(f'run_info is not JSON-serialisable: {err}') from None
+
+
+# -- writing ----------------------------------------------------------------------------
+
+
+class BagWriter:
+    """Record raw CDR messages into a new rosbag2 MCAP bag (see the module docstring).
+
+    Use as a context manager, or call `close` yourself::
+
+        with BagWriter('bags/exp/run_000', run_info={'strategy': 'clf_ca'}) as bag:
+            bag.add_topic('/robot_0/pose', 'geometry_msgs/msg/PoseStamped')
+            bag.write('/robot_0/pose', t_ns, raw_cdr)
+
+    Not thread-safe: call it from one thread (e.g. a single-threaded executor).
+    """
+
+    def __init__(self, path: str | Path, *, run_info: Mapping[str, Any],
+                 typestore: Any = None, start_time_ns: int | None = None,
+                 chunk_bytes: int = DEFAULT_CHUNK_BYTES,
+                 chunk_period_ns: int = DEFAULT_CHUNK_PERIOD_NS) -> None:
+        """Create the bag directory and register ``/swarm/run_info``.
+
+        Args:
+            path: Bag directory to create; it must not exist (parents are created).
+            run_info: Run description, JSON-serialisable (see the module docstring).
+            typestore: rosbags Typestore knowing every type to record; default
+                `make_typestore()`.
+            start_time_ns: Log time of the run_info message. None: the log time of the
+                first message written (or 0 if none is).
+            chunk_bytes: Write the pending chunk out once it holds this many bytes (>= 1).
+            chunk_period_ns: ... or once it spans this much log time, ns (0: size only).
+
+        Raises:
+            BagError: Path exists, bad run_info or chunk options.
+
+        """
+        self._path = Path(path)
+        self._info_json = encode_run_info(run_info)
+        if isinstance(chunk_bytes, bool) or not isinstance(chunk_bytes, int) or \
+                chunk_bytes < 1:
+            raise BagError(f'invalid chunk_bytes={chunk_bytes!r}: allowed integer >= 1')
+        if isinstance(chunk_period_ns, bool) or not isinstance(chunk_period_ns, int) or \
+                chunk_period_ns < 0:
+            raise BagError(
+                f'invalid chunk_period_ns={chunk_period_ns!r}: allowed integer >= 0')
+        if start_time_ns is not None and (not isinstance(start_time_ns, int)
+                                          or start_time_ns < 0):
+            raise BagError(
+                f'invalid start_time_ns={start_time_ns!r}: allowed None or integer >= 0')
+        if self._path.exists():
+            raise BagError(f'{self._path}: exists already; a bag is never overwritten')
+        self._typestore = make_typestore() if typestore is None else typestore
+        self._chunk_bytes = chunk_bytes
+        self._chunk_period_ns = chunk_period_ns
+        self._connections: dict[str, Any] = {}
+        self._written = 0
+        self._flushed = 0
+        self._pending = 0
+        self._chunk_t0: int | None = None
+        self._info_written = False
+        self._closed = False
+        self._writer = Writer(self._path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer.set_custom_data(CUSTOM_DATA_KEY, self._info_json)
+        self._writer.set_custom_data(FORMAT_KEY, BAG_FORMAT)
+        try:
+            self._writer.open()
+        except Exception as err:  # noqa: BLE001 (rosbags WriterError, OSError)
+            raise BagError(f'{self._path}: cannot create the bag: {err}') from None
+        storage = self._writer.storage
+        self._storage = storage
+        self._chunk_control = (hasattr(storage, 'close_chunk') and hasattr(storage, 'chunk')
+                               and hasattr(storage, 'bio'))
+        self._last_chunk = getattr(storage, 'chunk', None)
+        self.add_topic(RUN_INFO_TOPIC, RUN_INFO_TYPE)
+        if start_time_ns is not None:
+            self._write_run_info(start_time_ns)
+
+    # -- properties ----------------------------------------------------------------------
+
+    @property
+    def path(self) -> Path:
+        """The bag directory."""
+        return self._path
+
+    @property
+    def closed(self) -> bool:
+        """True once `close` ran."""
+        return self._closed
+
+    @property
+    def messages_written(self) -> int:
+        """Messages handed to `write` so far, run_info included."""
+        return self._written
+
+    @property
+    def messages_flushed(self) -> int:
+        """Messages already on disk in complete chunks (they survive a killed writer)."""
+        return self._flushed
+
+    @property
+    def chunk_control(self) -> bool:
+        """False if this rosbags version hides its chunks (then 1 MiB chunks only)."""
+        return self._chunk_control
+
+    @property
+    def topics(self) -> dict[str, str]:
+        """Registered topics: name -> message type."""
+        return {name: conn.msgtype for name, conn in self._connections.items()}
+
+    # -- writing -------------------------------------------------------------------------
+
+    def add_topic(self, topic: str, msgtype: str) -> None:
+        """Register a topic; adding the same topic and type again does nothing.
+
+        Args:
+            topic: Topic name, e.g. ``/robot_0/pose``.
+            msgtype: ROS 2 type name, e.g. ``geometry_msgs/msg/PoseStamped``.
+
+        Raises:
+            BagError: Closed bag, unknown type, or the topic exists with another type.
+
+        """
+        self._check_open()
+        if topic in self._connections:
+            known = self._connections[topic].msgtype
+            if known != msgtype:
+                raise BagError(f'{self._path}: topic {topic} is recorded as {known}, '
+                               f'cannot add it again as {msgtype}')
+            return
+        if msgtype not in self._typestore.fielddefs:
+            raise BagError(f'{self._path}: message type {msgtype!r} of {topic} is unknown '
+                           'to the typestore (register it first)')
+        self._connections[topic] = self._writer.add_connection(
+            topic, msgtype, typestore=self._typestore)
+
+    def write(self, topic: str, t_ns: int, data: bytes | bytearray | memoryview) -> None:
+        """Write one message as raw CDR bytes.
+
+        Args:
+            topic: A topic registered with `add_topic`.
+            t_ns: Log (receive) time, integer ns >= 0.
+            data: The serialized CDR message (e.g. from a raw rclpy subscription).
+
+        Raises:
+            BagError: Closed bag, unknown topic, bad time or data.
+
+        """
+        self._check_open()
+        conn = self._connections.get(topic)
+        if conn is None:
+            raise BagError(f'{self._path}: topic {topic} was not added (call add_topic)')
+        if isinstance(t_ns, bool) or not isinstance(t_ns, (int, np.integer)) or t_ns < 0:
+            raise BagError(f'{self._path}: invalid t_ns={t_ns!r} on {topic}: allowed '
+                           'integer >= 0')
+        if not isinstance(data, (bytes, bytearray, memoryview)):
+            raise BagError(f'{self._path}: data on {topic} must be bytes, got '
+                           f'{type(data).__name__}')
+        t_ns = int(t_ns)
+        if not self._info_written:
+            self._write_run_info(t_ns)
+        self._put(conn, t_ns, bytes(data))
+
+    def write_msg(self, topic: str, t_ns: int, msg: Any) -> None:
+        """Serialize a rosbags message object with the typestore and `write` it."""
+        self._check_open()
+        conn = self._connections.get(topic)
+        if conn is None:
+            raise BagError(f'{self._path}: topic {topic} was not added (call add_topic)')
+        self.write(topic, t_ns, self._typestore.serialize_cdr(msg, conn.msgtype))
+
+    def flush(self) -> None:
+        """Write the pending chunk out and flush the file (no-op when nothing pends)."""
+        self._check_open()
+        self._close_chunk()
+
+    def close(self) -> None:
+        """Write the last chunk, the MCAP summary and metadata.yaml; idempotent."""
+        if self._closed:
+            return
+        if not self._info_written:
+            self._write_run_info(0)
+        self._closed = True
+        try:
+            self._writer.close()
+        except Exception as err:  # noqa: BLE001
+            raise BagError(f'{self._path}: closing the bag failed: {err}') from None
+        self._flushed = self._written
+        self._pending = 0
+
+    def __enter__(self) -> BagWriter:
+        """Return self (the bag is already open)."""
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        """Close the bag, also after an exception (keeping what was written)."""
+        self.close()
+
+    # -- internals -----------------------------------------------------------------------
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise BagError(f'{self._path}: the bag is closed')
+
+    def _write_run_info(self, t_ns: int) -> None:
+        self._info_written = True
+        msg = self._typestore.types[RUN_INFO_TYPE](data=self._info_json)
+        raw = self._typestore.serialize_cdr(msg, RUN_INFO_TYPE)
+        self._put(self._connections[RUN_INFO_TOPIC], t_ns, raw)
+        self._close_chunk()
+
+    def _put(self, conn: Any, t_ns: int, data: bytes) -> None:
+        self._writer.write(conn, t_ns, data)
+        self._written += 1
+        self._pending += 1
+        if not self._chunk_control:
+            return
+        if self._storage.chunk is not self._last_chunk:
+            # rosbags closed the chunk itself (over 1 MiB): it holds all but this message.
+            self._storage.bio.flush()
+            self._flushed = self._written - 1
+            self._pending = 1
+            self._last_chunk = self._storage.chunk
+            self._chunk_t0 = t_ns
+        if self._chunk_t0 is None:
+            self._chunk_t0 = t_ns
+        if (self._storage.chunk.bio.tell() >= self._chunk_bytes
+                or (self._chunk_period_ns
+                    and t_ns - self._chunk_t0 >= self._chunk_period_ns)):
+            self._close_chunk()
+
+    def _close_chunk(self) -> None:
+        if not self._chunk_control or not self._pending:
+            return
+        self._storage.close_chunk()
+        self._storage.bio.flush()
+        self._last_chunk = self._storage.chunk
+        self._chunk_t0 = None
+        self._flushed = self._written
+        self._pending = 0
+
+
+# -- reading: raw messages --------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True)
+class RawMessage:
+    """One recorded message: topic, type, log time [ns] and raw CDR bytes."""
+
+    topic: str
+    msgtype: str
+    t_ns: int
+    data: bytes
+
+
+@dataclasses.dataclass(frozen=True)
+class _Source:
+    """Where messages come from: the reader that worked and what to warn about."""
+
+    kind: str
+    complete: bool
+    warnings: tuple[str, ...]
+    custom_data: Mapping[str, str]
+    messages: list[RawMessage]
+    deserialize: Callable[[bytes, str], Any]
+
+
+def _natural_key(path: Path) -> list[Any]:
+    return [int(tok) if tok.isdigit() else tok for tok in re.split(r'(\d+)', path.name)]
+
+
+def _mcap_files(bag: Path) -> list[Path]:
+    return sorted((p for p in bag.glob('*.mcap') if p.is_file()), key=_natural_key)
+
+
+def _custom_data(bag: Path) -> tuple[dict[str, str], str | None]:
+    """Return (custom_data, problem) of a bag directory's metadata.yaml."""
+    meta = bag / 'metadata.yaml'
+    try:
+        doc = yaml.safe_load(meta.read_text(encoding='utf-8'))
+        info = doc['rosbag2_bagfile_information']
+        custom = info.get('custom_data') or {}
+        return {str(k): str(v) for k, v in custom.items()}, None
+    except Exception as err:  # noqa: BLE001
+        return {}, f'cannot read {meta}: {err}'
+
+
+def _read_with_rosbags(paths: list[Path]) -> tuple[list[RawMessage], Callable]:
+    with AnyReader(paths) as reader:
+        msgs = [RawMessage(conn.topic, conn.msgtype, int(t_ns), bytes(raw))
+                for conn, t_ns, raw in reader.messages()]
+        store = reader.typestore
+    return msgs, store.deserialize_cdr
+
+
+def _read_with_stream(path: Path) -> tuple[list[RawMessage], Callable, bool, str]:
+    """Read an .mcap record by record; return (messages, deserialize, complete, note)."""
+    from mcap.exceptions import EndOfFile, InvalidMagic
+    from mcap.records import Channel, Footer, Message, Schema
+    from mcap.stream_reader import StreamReader
+
+    schemas: dict[int, Any] = {}
+    channels: dict[int, Any] = {}
+    msgs: list[RawMessage] = []
+    complete = False
+    note = ''
+    size = path.stat().st_size
+    with path.open('rb') as stream:
+        try:
+            for record in StreamReader(stream, record_size_limit=size + 1).records:
+                if isinstance(record, Message):
+                    chan = channels.get(record.channel_id)
+                    if chan is None:
+                        continue
+                    schema = schemas.get(chan.schema_id)
+                    msgtype = schema.name if schema is not None else ''
+                    msgs.append(RawMessage(chan.topic, msgtype, int(record.log_time),
+                                           bytes(record.data)))
+                elif isinstance(record, Schema):
+                    schemas[record.id] = record
+                elif isinstance(record, Channel):
+                    channels[record.id] = record
+                elif isinstance(record, Footer):
+                    complete = True
+        except EndOfFile:
+            note = f'it ends after {size} bytes, in the middle of a record'
+        except InvalidMagic as err:
+            if not schemas and not channels:
+                raise ValueError(f'bad MCAP magic: {err}') from None
+            note = f'bad magic at the end ({err})'
+        except Exception as err:  # noqa: BLE001 (corrupt record: keep what came before)
+            note = f'a record is corrupt ({type(err).__name__}: {err})'
+    # Decode with the definitions stored in the file; fall back to the local ones.
+    store = get_typestore(Stores.EMPTY)
+    try:
+        types: dict[str, Any] = {}
+        for schema in schemas.values():
+            if schema.encoding != 'ros2msg':
+                raise ValueError(f'schema encoding {schema.encoding!r}')
+            types.update(get_types_from_msg(schema.data.decode('utf-8'), schema.name))
+        store.register(types)
+    except Exception as err:  # noqa: BLE001
+        store = make_typestore()
+        note += f'; its message definitions were not usable ({err}), used the local ones'
+    return msgs, store.deserialize_cdr, complete, note
+
+
+def _open_source(path: Path) -> _Source:
+    """Read every message of a bag directory or .mcap file, falling back as needed."""
+    if not path.exists():
+        raise BagError(f'{path}: no such bag (the path does not exist)')
+    if path.is_dir():
+        mcaps = _mcap_files(path)
+        has_meta = (path / 'metadata.yaml').is_file()
+        if not has_meta and not mcaps:
+            content = sorted(p.name for p in path.iterdir())
+            if not content:
+                raise BagError(f'{path}: empty directory, not a bag (no metadata.yaml, '
+                               'no .mcap file)')
+            raise BagError(f'{path}: not a bag: no metadata.yaml and no .mcap file '
+                           f'(found: {", ".join(content[:8])})')
+    elif path.suffix == '.mcap':
+        mcaps, has_meta = [path], False
+    else:
+        raise BagError(f'{path}: not a bag: expected a rosbag2 directory or an .mcap file')
+    warnings: list[str] = []
+    custom: dict[str, str] = {}
+    if has_meta:
+        custom, problem = _custom_data(path)
+        try:
+            msgs, deser = _read_with_rosbags([path])
+            return _Source('rosbag2', True, (), custom, msgs, deser)
+        except Exception as err:  # noqa: BLE001 (rosbags errors, OSError, ...)
+            reason = f'rosbags cannot read it ({type(err).__name__}: {err})'
+            if problem:
+                reason = problem
+            if not mcaps:
+                raise BagError(f'{path}: {reason}, and it holds no .mcap file') from None
+            warnings.append(f'{path}: {reason}; reading the .mcap record by record')
+    else:
+        where = path if path.is_dir() else path.parent
+        if path.is_dir():
+            warnings.append(f'{where}: metadata.yaml is missing (the writer did not close '
+                            'the bag); reading the .mcap file directly')
+    msgs_all: list[RawMessage] = []
+    deser_all: Callable | None = None
+    complete_all = True
+    kind = 'mcap'
+    for mcap in mcaps:
+        if not has_meta:
+            try:
+                msgs, deser = _read_with_rosbags([mcap])
+                msgs_all.extend(msgs)
+                deser_all = deser_all or deser
+                continue
+            except Exception:  # noqa: BLE001 (no summary: truncated)
+                pass
+        kind = 'mcap-stream'
+        try:
+            msgs, deser, complete, note = _read_with_stream(mcap)
+        except Exception as err:  # noqa: BLE001 (e.g. not an MCAP file at all)
+            raise BagError(f'{mcap}: not a readable MCAP file '
+                           f'({type(err).__name__}: {err})') from None
+        msgs_all.extend(msgs)
+        deser_all = deser_all or deser
+        if not complete:
+            complete_all = False
+            warnings.append(
+                f'{mcap}: truncated (no MCAP summary: the writer was probably killed); '
+                f'{note or "it ends before the footer"}; recovered {len(msgs)} messages '
+                'up to the cut')
+    if deser_all is None:
+        deser_all = make_typestore().deserialize_cdr
+    msgs_all.sort(key=lambda m: m.t_ns)
+    return _Source(kind, complete_all, tuple(warnings), custom, msgs_all, deser_all)
+
+
+def iter_raw_messages(path: str | Path) -> tuple[list[RawMessage], tuple[str, ...]]:
+    """Return every readable message of a bag in log-time order, and the warnings.
+
+    Reads rosbag2 directories with rosbags; a bag without metadata.yaml or with a cut
+    .mcap is read record by record up to the cut (see `read_run`).
+
+    Args:
+        path: Bag directory or .mcap file.
+
+    Raises:
+        BagError: Missing path, not a bag, unreadable file.
+
+    """
+    source = _open_source(Path(path))
+    return list(source.messages), source.warnings
+
+
+# -- reading: the run -------------------------------------------------------------------
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class SwitchingSeries:
+    """The recorded /swarm/switching_string messages, sorted by stamp.
+
+    Attributes:
+        stamps_ns: (K',) int64 header stamps, ns.
+        t: (K',) float64 stamps, s.
+        modes: (K', N) bool Sigma, True = mode 1.
+        g: (K', N) float64 coefficients g_i (NaN where not decided).
+        stale: (K', N) bool, True where robot i was stale at that decision.
+        compute_time: (K',) float64 controller compute time, s.
+
+    """
+
+    stamps_ns: np.ndarray
+    t: np.ndarray
+    modes: np.ndarray
+    g: np.ndarray
+    stale: np.ndarray
+    compute_time: np.ndarray
+
+    def __len__(self) -> int:
+        """Return the number of decisions K'."""
+        return int(self.t.shape[0])
+
+
+#: Float fields of swarm_interfaces/msg/SwarmMetrics, in message order.
+METRIC_FLOAT_FIELDS = ('kappa', 'delta', 'delta_tilde', 'eta', 'delta_star', 'v', 'v_dot',
+                       'min_distance')
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class MetricsSeries:
+    """The recorded /swarm/metrics messages, sorted by stamp (one array per field).
+
+    Attributes:
+        stamps_ns: (M,) int64 header stamps, ns.
+        t: (M,) float64 stamps, s.
+        kappa, delta, delta_tilde, eta, delta_star, v, v_dot, min_distance: (M,) float64
+            (units as in SwarmMetrics.msg).
+        collisions: (M,) int64 overlapping pairs.
+        num_robots: (M,) int64.
+        strategy: (M,) the strategy string of each message.
+
+    """
+
+    stamps_ns: np.ndarray
+    t: np.ndarray
+    kappa: np.ndarray
+    delta: np.ndarray
+    delta_tilde: np.ndarray
+    eta: np.ndarray
+    delta_star: np.ndarray
+    v: np.ndarray
+    v_dot: np.ndarray
+    min_distance: np.ndarray
+    collisions: np.ndarray
+    num_robots: np.ndarray
+    strategy: tuple[str, ...]
+
+    def __len__(self) -> int:
+        """Return the number of metrics messages M."""
+        return int(self.t.shape[0])
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class RunData:
+    """Everything `read_run` recovered from one bag.
+
+    Attributes:
+        path: The bag read.
+        run_info: The run description (empty dict if none was found).
+        num_robots: N (from run_info, else from the pose topics).
+        robot_prefix: Robot namespace prefix used to find the per-robot topics.
+        pose_stamps_ns: (K,) int64 stamps at which every robot has a pose, sorted.
+        t: (K,) float64 the same stamps, s.
+        poses: (K, N, 3) float64 [x, y, theta] (theta from the quaternion, wrapped).
+        switching: The /swarm/switching_string series.
+        metrics: The /swarm/metrics series.
+        mode_counts: Robot index -> number of /<prefix>_<i>/mode messages.
+        topic_counts: Topic -> number of messages read.
+        source: 'rosbag2' (complete bag), 'mcap' (.mcap read without metadata.yaml) or
+            'mcap-stream' (record by record, truncated or corrupt file).
+        complete: False if part of the bag could not be read.
+        warnings: One line per problem found (missing metadata, truncation, incomplete
+            stamps, ...); empty for a clean bag.
+
+    """
+
+    path: Path
+    run_info: dict[str, Any]
+    num_robots: int
+    robot_prefix: str
+    pose_stamps_ns: np.ndarray
+    t: np.ndarray
+    poses: np.ndarray
+    switching: SwitchingSeries
+    metrics: MetricsSeries
+    mode_counts: dict[int, int]
+    topic_counts: dict[str, int]
+    source: str
+    complete: bool
+    warnings: tuple[str, ...]
+
+    @property
+    def strategy(self) -> str:
+        """The strategy of run_info, else of the metrics messages, else ''."""
+        value = self.run_info.get('strategy')
+        if isinstance(value, str):
+            return value
+        return self.metrics.strategy[0] if self.metrics.strategy else ''
+
+    @property
+    def seed(self) -> int | None:
+        """The seed of the run (run_info, else the simulator's description), or None."""
+        value = run_info_value(self.run_info, 'seed')
+        return value if isinstance(value, int) and not isinstance(value, bool) else None
+
+
+_POSE_STRUCT = struct.Struct('<iII')
+_POSE_VALUES = struct.Struct('<7d')
+
+
+def decode_pose_cdr(data: bytes) -> tuple[int, tuple[float, ...]] | None:
+    """Decode a little-endian CDR PoseStamped quickly.
+
+    Args:
+        data: Raw CDR bytes of geometry_msgs/msg/PoseStamped.
+
+    Returns:
+        (stamp ns, (x, y, z, qx, qy, qz, qw)), or None if the bytes are not plain
+        little-endian CDR of the expected size (decode those with the typestore).
+
+    """
+    if len(data) < 16 or data[0] != 0 or data[1] != 1:
+        return None
+    sec, nanosec, slen = _POSE_STRUCT.unpack_from(data, 4)
+    rel = 12 + slen
+    rel = (rel + 7) & ~7
+    if len(data) < 4 + rel + 56:
+        return None
+    return sec * 1_000_000_000 + nanosec, _POSE_VALUES.unpack_from(data, 4 + rel)
+
+
+def _stamp_ns(header: Any) -> int:
+    return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+
+
+def _pose_topic_indices(topic_types: Mapping[str, str], prefix: str) -> dict[str, int]:
+    out = {}
+    for topic, msgtype in topic_types.items():
+        match = _POSE_TOPIC_RE.match(topic)
+        if match and match.group(1) == prefix and msgtype == topics.POSE_TYPE:
+            out[topic] = int(match.group(2))
+    return out
+
+
+def _guess_prefix(topic_types: Mapping[str, str]) -> str | None:
+    prefixes = {m.group(1) for t, ty in topic_types.items()
+                if (m := _POSE_TOPIC_RE.match(t)) and ty == topics.POSE_TYPE}
+    return prefixes.pop() if len(prefixes) == 1 else None
+
+
+def _parse_run_info(custom: Mapping[str, str], msgs: list[RawMessage],
+                    deser: Callable, warnings: list[str], path: Path) -> dict[str, Any]:
+    from_meta = None
+    if CUSTOM_DATA_KEY in custom:
+        try:
+            from_meta = json.loads(custom[CUSTOM_DATA_KEY])
+        except ValueError as err:
+            warnings.append(f'{path}: custom_data {CUSTOM_DATA_KEY} is not JSON ({err})')
+    from_topic = None
+    infos = [m for m in msgs if m.topic == RUN_INFO_TOPIC]
+    if infos:
+        try:
+            from_topic = json.loads(deser(infos[0].data, RUN_INFO_TYPE).data)
+        except Exception as err:  # noqa: BLE001
+            warnings.append(f'{path}: {RUN_INFO_TOPIC} is not a JSON String ({err})')
+    if from_meta is not None and from_topic is not None and from_meta != from_topic:
+        warnings.append(f'{path}: metadata custom_data and {RUN_INFO_TOPIC} disagree; '
+                        'using metadata.yaml')
+    info = from_meta if from_meta is not None else from_topic
+    if info is None:
+        warnings.append(f'{path}: no run description ({RUN_INFO_TOPIC} and custom_data '
+                        f'{CUSTOM_DATA_KEY} missing)')
+        return {}
+    if not isinstance(info, dict):
+        warnings.append(f'{path}: the run description is not a JSON object; ignored')
+        return {}
+    return info
+
+
+def _simulator_info(msgs: list[RawMessage], deser: Callable) -> dict[str, Any] | None:
+    for m in msgs:
+        if m.topic == topics.SIMULATOR_INFO_TOPIC:
+            try:
+                info = json.loads(deser(m.data, m.msgtype).data)
+            except Exception:  # noqa: BLE001 (not JSON: not ours)
+                return None
+            return info if isinstance(info, dict) else None
+    return None
+
+
+def run_info_value(run_info: Mapping[str, Any], key: str, default: Any = None) -> Any:
+    """Return run_info[key], else run_info['simulator'][key], else `default`.
+
+    Args:
+        run_info: A run description as in `RunData.run_info`.
+        key: Key to look up, e.g. 'num_robots', 'seed', 'robot_prefix'.
+        default: Returned when neither holds the key.
+
+    """
+    if key in run_info and run_info[key] is not None:
+        return run_info[key]
+    sim = run_info.get('simulator')
+    if isinstance(sim, Mapping) and sim.get(key) is not None:
+        return sim[key]
+    return default
+
+
+def _empty_switching(n: int) -> SwitchingSeries:
+    return SwitchingSeries(np.zeros(0, np.int64), np.zeros(0), np.zeros((0, n), bool),
+                           np.zeros((0, n)), np.zeros((0, n), bool), np.zeros(0))
+
+
+def _switching_series(msgs: list[RawMessage], deser: Callable, n: int,
+                      warnings: list[str], path: Path) -> SwitchingSeries:
+    rows = []
+    bad = 0
+    for m in msgs:
+        try:
+            msg = deser(m.data, m.msgtype)
+        except Exception:  # noqa: BLE001
+            bad += 1
+            continue
+        modes = np.asarray(msg.modes, dtype=bool)
+        g = np.asarray(msg.g, dtype=np.float64)
+        if modes.shape != (n,) or g.shape not in ((n,), (0,)):
+            bad += 1
+            continue
+        stale = np.zeros(n, dtype=bool)
+        idx = np.asarray(msg.stale, dtype=np.int64)
+        stale[idx[(idx >= 0) & (idx < n)]] = True
+        rows.append((_stamp_ns(msg.header), modes,
+                     g if g.size else np.full(n, np.nan), stale, float(msg.compute_time)))
+    if bad:
+        warnings.append(f'{path}: {bad} {topics.SWITCHING_STRING_TOPIC} messages were '
+                        f'undecodable or not of length N={n}; left out')
+    if not rows:
+        return _empty_switching(n)
+    rows.sort(key=lambda r: r[0])
+    stamps = np.array([r[0] for r in rows], dtype=np.int64)
+    return SwitchingSeries(stamps, stamps * 1e-9, np.array([r[1] for r in rows]),
+                           np.array([r[2] for r in rows]), np.array([r[3] for r in rows]),
+                           np.array([r[4] for r in rows]))
+
+
+def _metrics_series(msgs: list[RawMessage], deser: Callable, warnings: list[str],
+                    path: Path) -> MetricsSeries:
+    rows = []
+    bad = 0
+    for m in msgs:
+        try:
+            rows.append(deser(m.data, m.msgtype))
+        except Exception:  # noqa: BLE001
+            bad += 1
+    if bad:
+        warnings.append(f'{path}: {bad} {topics.METRICS_TOPIC} messages were undecodable')
+    rows.sort(key=lambda msg: _stamp_ns(msg.header))
+    stamps = np.array([_stamp_ns(msg.header) for msg in rows], dtype=np.int64)
+    fields = {name: np.array([float(getattr(msg, name)) for msg in rows], dtype=np.float64)
+              for name in METRIC_FLOAT_FIELDS}
+    return MetricsSeries(
+        stamps_ns=stamps, t=stamps * 1e-9, **fields,
+        collisions=np.array([int(msg.collisions) for msg in rows], dtype=np.int64),
+        num_robots=np.array([int(msg.num_robots) for msg in rows], dtype=np.int64),
+        strategy=tuple(str(msg.strategy) for msg in rows))
+
+
+def _poses(msgs_by_robot: dict[int, list[RawMessage]], n: int, deser: Callable,
+           warnings: list[str], path: Path) -> tuple[np.ndarray, np.ndarray]:
+    per_stamp: dict[int, np.ndarray] = {}
+    seen: dict[int, np.ndarray] = {}
+    duplicates = 0
+    bad = 0
+    for index, msgs in msgs_by_robot.items():
+        for m in msgs:
+            decoded = decode_pose_cdr(m.data)
+            if decoded is None:
+                try:
+                    msg = deser(m.data, m.msgtype)
+                except Exception:  # noqa: BLE001
+                    bad += 1
+                    continue
+                p, q = msg.pose.position, msg.pose.orientation
+                decoded = (_stamp_ns(msg.header), (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
+            stamp, (x, y, _z, qx, qy, qz, qw) = decoded
+            row = per_stamp.get(stamp)
+            if row is None:
+                row = per_stamp[stamp] = np.full((n, 6), np.nan)
+                seen[stamp] = np.zeros(n, dtype=bool)
+            if seen[stamp][index]:
+                duplicates += 1
+                continue
+            seen[stamp][index] = True
+            row[index] = (x, y, qx, qy, qz, qw)
+    if bad:
+        warnings.append(f'{path}: {bad} pose messages were undecodable; left out')
+    if duplicates:
+        warnings.append(f'{path}: {duplicates} duplicate pose messages (same robot and '
+                        'stamp) were ignored')
+    complete = sorted(s for s, mask in seen.items() if mask.all())
+    incomplete = len(seen) - len(complete)
+    if incomplete:
+        warnings.append(f'{path}: {incomplete} of {len(seen)} pose stamps are incomplete '
+                        f'(not all {n} robots have a pose) and were left out')
+    stamps = np.array(complete, dtype=np.int64)
+    if not complete:
+        return stamps, np.zeros((0, n, 3))
+    fields = np.stack([per_stamp[s] for s in complete])  # (K, N, 6)
+    theta = quaternion_to_yaw(fields[..., 2], fields[..., 3], fields[..., 4],
+                              fields[..., 5])
+    return stamps, np.stack([fields[..., 0], fields[..., 1], theta], axis=-1)
+
+
+def read_run(path: str | Path) -> RunData:
+    """Read one run's bag into arrays.
+
+    A complete rosbag2 bag is read with rosbags' AnyReader. Without metadata.yaml, the
+    .mcap file is read directly; if it is cut short (killed writer) or corrupt, it is
+    read record by record with mcap's StreamReader until the cut, and the message
+    definitions stored in the file decode it. Every such fallback, and every incomplete
+    or undecodable part, adds a line to ``RunData.warnings``.
+
+    Args:
+        path: Bag directory (or its .mcap file).
+
+    Returns:
+        The run (see `RunData`).
+
+    Raises:
+        BagError: The path is missing, empty, not a bag, holds no message, or is a
+            foreign bag (neither /swarm/* topics nor /<prefix>_<i>/pose topics).
+
+    """
+    path = Path(path)
+    source = _open_source(path)
+    warnings = list(source.warnings)
+    msgs = source.messages
+    if not msgs:
+        raise BagError(f'{path}: the bag holds no messages'
+                       + ('' if source.complete else ' (truncated before the first chunk)'))
+    if all(m.topic == RUN_INFO_TOPIC for m in msgs):
+        raise BagError(f'{path}: the bag holds no messages besides its run description'
+                       + ('' if source.complete else ' (truncated after it)'))
+    topic_types: dict[str, str] = {}
+    topic_counts: dict[str, int] = {}
+    for m in msgs:
+        topic_types.setdefault(m.topic, m.msgtype)
+        topic_counts[m.topic] = topic_counts.get(m.topic, 0) + 1
+    run_info = _parse_run_info(source.custom_data, msgs, source.deserialize, warnings, path)
+    sim_info = _simulator_info(msgs, source.deserialize)
+    if sim_info is not None:
+        run_info.setdefault('simulator', sim_info)
+    prefix = run_info_value(run_info, 'robot_prefix')
+    if not isinstance(prefix, str) or not prefix:
+        prefix = topics.DEFAULT_PREFIX
+        if not _pose_topic_indices(topic_types, prefix):
+            prefix = _guess_prefix(topic_types) or prefix
+    pose_topics = _pose_topic_indices(topic_types, prefix)
+    swarm_topics = [t for t in topic_types if t.startswith('/swarm/')]
+    if not swarm_topics and not pose_topics:
+        shown = ', '.join(sorted(topic_types)[:8])
+        raise BagError(f'{path}: not a swarm_clf bag: no /swarm/* topic and no '
+                       f'/{prefix}_<i>/pose topic (it holds: {shown})')
+    n = run_info_value(run_info, 'num_robots')
+    if isinstance(n, bool) or not isinstance(n, int) or n < 1:
+        if run_info:
+            warnings.append(f'{path}: run description has no valid num_robots; N comes '
+                            'from the pose topics')
+        n = max(pose_topics.values()) + 1 if pose_topics else 0
+        if not n:
+            sw = [m for m in msgs if m.topic == topics.SWITCHING_STRING_TOPIC]
+            if sw:
+                n = len(source.deserialize(sw[0].data, sw[0].msgtype).modes)
+    extra = sorted(t for t, i in pose_topics.items() if i >= n)
+    if extra:
+        warnings.append(f'{path}: pose topics beyond N={n} ignored: {", ".join(extra)}')
+    by_robot: dict[int, list[RawMessage]] = {i: [] for i in range(n)}
+    switching_msgs: list[RawMessage] = []
+    metrics_msgs: list[RawMessage] = []
+    mode_counts = dict.fromkeys(range(n), 0)
+    for m in msgs:
+        index = pose_topics.get(m.topic)
+        if index is not None:
+            if index < n:
+                by_robot[index].append(m)
+        elif m.topic == topics.SWITCHING_STRING_TOPIC:
+            switching_msgs.append(m)
+        elif m.topic == topics.METRICS_TOPIC:
+            metrics_msgs.append(m)
+        else:
+            mode_index = topics.robot_index(m.topic, prefix)
+            if mode_index is not None and m.topic.endswith('/mode') and mode_index < n:
+                mode_counts[mode_index] += 1
+    missing = [i for i in range(n) if not by_robot[i]]
+    if missing and n:
+        warnings.append(f'{path}: no pose message at all for robot(s) '
+                        f'{", ".join(map(str, missing[:10]))}')
+    stamps, poses = _poses(by_robot, n, source.deserialize, warnings, path)
+    switching = _switching_series(switching_msgs, source.deserialize, n, warnings, path)
+    metrics = _metrics_series(metrics_msgs, source.deserialize, warnings, path)
+    return RunData(
+        path=path, run_info=run_info, num_robots=n, robot_prefix=prefix,
+        pose_stamps_ns=stamps, t=stamps * 1e-9, poses=poses, switching=switching,
+        metrics=metrics, mode_counts=mode_counts, topic_counts=topic_counts,
+        source=source.kind, complete=source.complete, warnings=tuple(warnings))
+
+
+def iter_bag_topics(messages: Iterable[RawMessage]) -> Iterator[tuple[str, str]]:
+    """Yield (topic, msgtype) of the given messages once each, in first-seen order."""
+    seen = set()
+    for m in messages:
+        if m.topic not in seen:
+            seen.add(m.topic)
+            yield m.topic, m.msgtype

@@ -1,0 +1,386 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Tests of bag_io: the writer, the bag layout, and reading good, cut and bad bags."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+import json
+import math
+from pathlib import Path
+import subprocess
+import sys
+
+from bag_helpers import shared_typestore as typestore, T_NS, write_run
+from mcap.records import Chunk
+from mcap.stream_reader import StreamReader
+import numpy as np
+import pytest
+from rosbags.rosbag2 import StoragePlugin, Writer
+from swarm_clf_controller import bag_io
+from swarm_clf_controller.bag_io import BagError, BagWriter, iter_raw_messages, read_run
+from swarm_kinematic_sim import topics
+import yaml
+
+
+def _by_topic(messages):
+    out = defaultdict(list)
+    for topic, t_ns, data in messages:
+        out[topic].append((t_ns, bytes(data)))
+    return dict(out)
+
+
+def _mcap(path: Path) -> Path:
+    return path / f'{path.name}.mcap'
+
+
+# -- type store ---------------------------------------------------------------------
+
+
+def test_typestore_hashes_match_the_installed_interfaces():
+    ament = pytest.importorskip('ament_index_python.packages')
+    share = Path(ament.get_package_share_directory('swarm_interfaces'))
+    store = typestore()
+    for name in ('SwarmMetrics', 'SwitchingString'):
+        doc = json.loads((share / 'msg' / f'{name}.json').read_text())
+        installed = doc['type_hashes'][0]
+        assert installed['type_name'] == f'swarm_interfaces/msg/{name}'
+        assert store.hash_rihs01(f'swarm_interfaces/msg/{name}') == installed['hash_string']
+
+
+def test_rclpy_serialized_messages_decode_with_the_typestore():
+    serialization = pytest.importorskip('rclpy.serialization')
+    from swarm_interfaces.msg import SwarmMetrics, SwitchingString
+    msg = SwitchingString(modes=[True, False, True], g=[1.5, -2.0, float('nan')],
+                          stale=[2], compute_time=0.25)
+    msg.header.stamp.sec = 3
+    msg.header.stamp.nanosec = 7
+    out = typestore().deserialize_cdr(serialization.serialize_message(msg),
+                                      topics.SWITCHING_STRING_TYPE)
+    assert out.modes.tolist() == [True, False, True]
+    assert out.g[:2].tolist() == [1.5, -2.0] and math.isnan(out.g[2])
+    assert out.stale.tolist() == [2] and out.compute_time == 0.25
+    assert (out.header.stamp.sec, out.header.stamp.nanosec) == (3, 7)
+    met = SwarmMetrics(num_robots=6, strategy='sa', kappa=0.5, delta=197.4, collisions=3)
+    out = typestore().deserialize_cdr(serialization.serialize_message(met),
+                                      topics.METRICS_TYPE)
+    assert (out.num_robots, out.strategy, out.kappa, out.delta, out.collisions) == \
+        (6, 'sa', 0.5, 197.4, 3)
+
+
+def test_decode_pose_cdr_agrees_with_the_deserializer():
+    ts = typestore()
+    T = ts.types
+    for frame in ('', 'w', 'world', 'map_frame_7', 'x' * 13):
+        msg = T[topics.POSE_TYPE](
+            header=T['std_msgs/msg/Header'](
+                stamp=T['builtin_interfaces/msg/Time'](sec=12, nanosec=345), frame_id=frame),
+            pose=T['geometry_msgs/msg/Pose'](
+                position=T['geometry_msgs/msg/Point'](x=1.25, y=-3.5, z=0.125),
+                orientation=T['geometry_msgs/msg/Quaternion'](x=0.1, y=0.2, z=0.3, w=0.9)))
+        raw = ts.serialize_cdr(msg, topics.POSE_TYPE)
+        assert bag_io.decode_pose_cdr(raw) == (12 * 10**9 + 345,
+                                               (1.25, -3.5, 0.125, 0.1, 0.2, 0.3, 0.9))
+    big_endian = ts.serialize_cdr(msg, topics.POSE_TYPE, little_endian=False)
+    assert bag_io.decode_pose_cdr(big_endian) is None
+    assert bag_io.decode_pose_cdr(raw[:30]) is None
+
+
+# -- writing and the bag layout ----------------------------------------------------------
+
+
+def test_round_trip_of_every_topic(tmp_path):
+    run = write_run(tmp_path / 'run', n=3, steps=10, use_core=False, stale_robot=2)
+    read, warnings = iter_raw_messages(run.path)
+    assert warnings == ()
+    assert read[0].topic == bag_io.RUN_INFO_TOPIC
+    got = _by_topic((m.topic, m.t_ns, m.data) for m in read[1:])
+    assert got == _by_topic(run.messages)
+    types = dict(bag_io.iter_bag_topics(read))
+    assert types[topics.pose_topic(0)] == topics.POSE_TYPE
+    assert types[topics.METRICS_TOPIC] == topics.METRICS_TYPE
+
+    data = read_run(run.path)
+    assert data.warnings == ()
+    assert data.source == 'rosbag2' and data.complete
+    assert data.num_robots == 3 and data.robot_prefix == 'robot'
+    assert data.run_info['strategy'] == 'clf_ca'
+    assert data.run_info['simulator']['seed'] == 0
+    np.testing.assert_array_equal(data.pose_stamps_ns, run.stamps_ns)
+    np.testing.assert_array_equal(data.poses, run.poses)  # bit for bit
+    np.testing.assert_allclose(data.t, run.stamps_ns * 1e-9)
+    sw = data.switching
+    np.testing.assert_array_equal(sw.stamps_ns, run.stamps_ns)
+    np.testing.assert_array_equal(sw.modes, run.modes)
+    np.testing.assert_array_equal(sw.g, run.g)  # NaN where stale
+    np.testing.assert_array_equal(sw.stale, run.stale)
+    assert sw.stale.any()
+    np.testing.assert_array_equal(sw.compute_time, run.compute_time)
+    met = data.metrics
+    np.testing.assert_array_equal(met.stamps_ns, run.stamps_ns)
+    for name, values in run.metrics.items():
+        np.testing.assert_array_equal(getattr(met, name), values, err_msg=name)
+    assert met.strategy == ('clf_ca',) * 10
+    assert data.mode_counts == {0: 10, 1: 10, 2: 10}
+    assert data.topic_counts[topics.CLOCK_TOPIC] == 10
+    assert data.topic_counts[bag_io.RUN_INFO_TOPIC] == 1
+
+
+def test_run_info_in_metadata_and_as_first_message(tmp_path):
+    info = {'strategy': 'sa', 'num_robots': 3, 'seed': 42, 'params': {'r': 0.055},
+            'target': None}
+    run = write_run(tmp_path / 'run', n=3, steps=3, use_core=False, run_info=info)
+    meta = yaml.safe_load((run.path / 'metadata.yaml').read_text())
+    custom = meta['rosbag2_bagfile_information']['custom_data']
+    assert json.loads(custom[bag_io.CUSTOM_DATA_KEY]) == info
+    assert custom[bag_io.FORMAT_KEY] == bag_io.BAG_FORMAT
+    read, _ = iter_raw_messages(run.path)
+    first = read[0]
+    assert first.topic == bag_io.RUN_INFO_TOPIC
+    assert first.t_ns == run.messages[0][1]  # the time of the first recorded message
+    ts = typestore()
+    assert json.loads(ts.deserialize_cdr(first.data, bag_io.RUN_INFO_TYPE).data) == info
+
+
+def test_start_time_and_a_bag_with_only_its_run_info(tmp_path):
+    with BagWriter(tmp_path / 'a', run_info={'x': 1}, typestore=typestore(),
+                   start_time_ns=5) as bag:
+        assert bag.messages_flushed == 1
+    read, _ = iter_raw_messages(tmp_path / 'a')
+    assert [(m.topic, m.t_ns) for m in read] == [(bag_io.RUN_INFO_TOPIC, 5)]
+    with pytest.raises(BagError, match=r'a: the bag holds no messages besides its run'):
+        read_run(tmp_path / 'a')
+
+
+def test_writer_refuses_bad_use(tmp_path):
+    ts = typestore()
+    with pytest.raises(BagError, match='JSON'):
+        BagWriter(tmp_path / 'a', run_info={'x': float('nan')}, typestore=ts)
+    with pytest.raises(BagError, match='must be a dict'):
+        BagWriter(tmp_path / 'a', run_info=[1, 2], typestore=ts)
+    with pytest.raises(BagError, match='chunk_bytes'):
+        BagWriter(tmp_path / 'a', run_info={}, typestore=ts, chunk_bytes=0)
+    with pytest.raises(BagError, match='chunk_period_ns'):
+        BagWriter(tmp_path / 'a', run_info={}, typestore=ts, chunk_period_ns=-1)
+    assert not (tmp_path / 'a').exists()
+    bag = BagWriter(tmp_path / 'a', run_info={}, typestore=ts)
+    with pytest.raises(BagError, match='exists already'):
+        BagWriter(tmp_path / 'a', run_info={}, typestore=ts)
+    with pytest.raises(BagError, match='was not added'):
+        bag.write('/nope', 0, b'\x00\x01\x00\x00')
+    with pytest.raises(BagError, match='unknown'):
+        bag.add_topic('/x', 'nope_msgs/msg/Nope')
+    bag.add_topic('/m', topics.MODE_TYPE)
+    bag.add_topic('/m', topics.MODE_TYPE)  # same again: fine
+    with pytest.raises(BagError, match='cannot add it again'):
+        bag.add_topic('/m', topics.POSE_TYPE)
+    with pytest.raises(BagError, match='t_ns'):
+        bag.write('/m', -1, b'')
+    with pytest.raises(BagError, match='bytes'):
+        bag.write('/m', 0, 'text')
+    raw = ts.serialize_cdr(ts.types[topics.MODE_TYPE](data=True), topics.MODE_TYPE)
+    bag.write('/m', 10, memoryview(raw))
+    bag.close()
+    bag.close()  # idempotent
+    assert bag.closed and bag.messages_written == 2 and bag.messages_flushed == 2
+    with pytest.raises(BagError, match='closed'):
+        bag.write('/m', 11, raw)
+    assert bag.topics == {bag_io.RUN_INFO_TOPIC: bag_io.RUN_INFO_TYPE, '/m': topics.MODE_TYPE}
+
+
+def test_small_chunks_reach_the_disk_while_writing(tmp_path):
+    run = write_run(tmp_path / 'run', n=3, steps=40, use_core=False, chunk_bytes=2048,
+                    close=False)
+    writer = run.writer
+    assert writer.chunk_control
+    assert 0 < writer.messages_flushed <= writer.messages_written
+    chunks = messages = 0
+    with _mcap(run.path).open('rb') as f:
+        try:
+            for record in StreamReader(f, emit_chunks=True).records:
+                chunks += isinstance(record, Chunk)
+        except Exception:  # noqa: BLE001 (the file is still open: no footer yet)
+            pass
+    with _mcap(run.path).open('rb') as f:
+        try:
+            for record in StreamReader(f).records:
+                messages += type(record).__name__ == 'Message'
+        except Exception:  # noqa: BLE001
+            pass
+    assert chunks >= 5
+    assert messages == writer.messages_flushed
+    writer.close()
+    assert read_run(run.path).complete
+
+
+def test_chunk_period_closes_chunks_by_log_time(tmp_path):
+    ts = typestore()
+    raw = ts.serialize_cdr(ts.types[topics.MODE_TYPE](data=True), topics.MODE_TYPE)
+    with BagWriter(tmp_path / 'a', run_info={}, typestore=ts,
+                   chunk_period_ns=10 * T_NS) as bag:
+        bag.add_topic('/m', topics.MODE_TYPE)
+        for k in range(25):
+            bag.write('/m', k * T_NS, raw)
+            if k == 11:
+                # run_info chunk, then one chunk closed once it spanned 10 periods
+                assert bag.messages_flushed == 1 + 11
+    with _mcap(tmp_path / 'a').open('rb') as f:
+        chunks = sum(isinstance(r, Chunk) for r in StreamReader(f, emit_chunks=True).records)
+    assert chunks == 4  # run_info, [0..10], [11..21], [22..24]
+
+
+# -- reading damaged and foreign bags ----------------------------------------------------
+
+
+def test_sigkilled_writer_bag_is_read_up_to_its_last_chunk(tmp_path):
+    path = tmp_path / 'killed'
+    helper = Path(__file__).with_name('bag_helpers.py')
+    proc = subprocess.Popen([sys.executable, str(helper), str(path), '60'],
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline().split()
+    finally:
+        proc.kill()
+        proc.wait()
+    assert line[0] == 'flushed', line
+    flushed, written = int(line[1]), int(line[3])
+    assert 0 < flushed < written
+    assert not (path / 'metadata.yaml').exists()
+    data = read_run(path)
+    assert data.source == 'mcap-stream' and not data.complete
+    text = '\n'.join(data.warnings)
+    assert 'metadata.yaml is missing' in text and 'truncated' in text
+    assert str(path) in text
+    assert sum(data.topic_counts.values()) == flushed
+    assert data.run_info['recorder'] == 'test'  # recovered from /swarm/run_info
+    assert data.num_robots == 3
+    assert 0 < len(data.t) < 60
+    expected = write_run(tmp_path / 'again', n=3, steps=60, use_core=False)
+    k = len(data.t)
+    np.testing.assert_array_equal(data.poses, expected.poses[:k])
+    assert len(data.metrics) >= k - 1
+
+
+@pytest.mark.parametrize('keep_metadata', [False, True])
+def test_cut_mcap_is_read_until_the_cut(tmp_path, keep_metadata):
+    run = write_run(tmp_path / 'run', n=3, steps=60, use_core=False, chunk_bytes=4096)
+    mcap = _mcap(run.path)
+    size = mcap.stat().st_size
+    with mcap.open('r+b') as f:
+        f.truncate(size // 2)
+    if not keep_metadata:
+        (run.path / 'metadata.yaml').unlink()
+    data = read_run(run.path)
+    assert not data.complete and data.source == 'mcap-stream'
+    text = '\n'.join(data.warnings)
+    assert 'truncated' in text
+    assert ('rosbags cannot read it' in text) == keep_metadata
+    assert ('metadata.yaml is missing' in text) == (not keep_metadata)
+    k = len(data.t)
+    assert 10 < k < 60
+    np.testing.assert_array_equal(data.poses, run.poses[:k])
+    if keep_metadata:
+        assert data.run_info == {**run.run_info, 'simulator': data.run_info['simulator']}
+
+
+def test_complete_mcap_without_metadata(tmp_path):
+    run = write_run(tmp_path / 'run', n=3, steps=8, use_core=False)
+    (run.path / 'metadata.yaml').unlink()
+    for path in (run.path, _mcap(run.path)):
+        data = read_run(path)
+        assert data.source == 'mcap' and data.complete
+        assert data.run_info['recorder'] == 'test'
+        np.testing.assert_array_equal(data.poses, run.poses)
+    assert any('metadata.yaml is missing' in w for w in read_run(run.path).warnings)
+
+
+def test_missing_empty_and_foreign_paths(tmp_path):
+    with pytest.raises(BagError, match=r'nowhere.*does not exist'):
+        read_run(tmp_path / 'nowhere')
+    (tmp_path / 'empty').mkdir()
+    with pytest.raises(BagError, match=r'empty.*empty directory'):
+        read_run(tmp_path / 'empty')
+    (tmp_path / 'other').mkdir()
+    (tmp_path / 'other' / 'notes.txt').write_text('hi')
+    with pytest.raises(BagError, match=r'not a bag.*notes\.txt'):
+        read_run(tmp_path / 'other')
+    (tmp_path / 'junk').mkdir()
+    (tmp_path / 'junk' / 'junk.mcap').write_bytes(b'this is not an mcap file at all')
+    with pytest.raises(BagError, match=r'junk\.mcap.*not a readable MCAP'):
+        read_run(tmp_path / 'junk')
+    (tmp_path / 'file.txt').write_text('x')
+    with pytest.raises(BagError, match='not a bag'):
+        read_run(tmp_path / 'file.txt')
+    ts = typestore()
+    with Writer(tmp_path / 'foreign', version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection('/chatter', 'std_msgs/msg/String', typestore=ts)
+        w.write(conn, 1, ts.serialize_cdr(ts.types['std_msgs/msg/String'](data='hi'),
+                                          'std_msgs/msg/String'))
+    with pytest.raises(BagError, match=r'foreign.*not a swarm_clf bag.*/chatter'):
+        read_run(tmp_path / 'foreign')
+    with Writer(tmp_path / 'nomsg', version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        w.add_connection(topics.METRICS_TOPIC, topics.METRICS_TYPE, typestore=ts)
+    with pytest.raises(BagError, match=r'nomsg.*holds no messages'):
+        read_run(tmp_path / 'nomsg')
+
+
+def test_incomplete_and_duplicate_pose_stamps_are_counted(tmp_path):
+    ts = typestore()
+    T = ts.types
+
+    def pose(k, x):
+        return T[topics.POSE_TYPE](
+            header=T['std_msgs/msg/Header'](
+                stamp=T['builtin_interfaces/msg/Time'](sec=k, nanosec=0), frame_id='w'),
+            pose=T['geometry_msgs/msg/Pose'](
+                position=T['geometry_msgs/msg/Point'](x=x, y=0.0, z=0.0),
+                orientation=T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=1.0)))
+
+    with BagWriter(tmp_path / 'a', run_info={'num_robots': 2}, typestore=ts) as bag:
+        for i in range(2):
+            bag.add_topic(topics.pose_topic(i), topics.POSE_TYPE)
+        for k in range(4):
+            bag.write_msg(topics.pose_topic(0), k * 10**9, pose(k, 0.0))
+            if k != 2:
+                bag.write_msg(topics.pose_topic(1), k * 10**9, pose(k, 1.0))
+        bag.write_msg(topics.pose_topic(1), 5 * 10**9, pose(3, 9.0))  # duplicate stamp 3
+    data = read_run(tmp_path / 'a')
+    np.testing.assert_array_equal(data.pose_stamps_ns, np.array([0, 1, 3]) * 10**9)
+    assert data.poses.shape == (3, 2, 3)
+    np.testing.assert_array_equal(data.poses[:, 1, 0], [1.0, 1.0, 1.0])  # first one kept
+    text = '\n'.join(data.warnings)
+    assert '1 of 4 pose stamps are incomplete' in text
+    assert '1 duplicate pose messages' in text
+    assert len(data.metrics) == 0 and len(data.switching) == 0
+
+
+def test_prefix_and_n_are_inferred_without_run_info(tmp_path):
+    ts = typestore()
+    with Writer(tmp_path / 'bare', version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        T = ts.types
+        for i in range(2):
+            conn = w.add_connection(f'/bot_{i}/pose', topics.POSE_TYPE, typestore=ts)
+            msg = T[topics.POSE_TYPE](
+                header=T['std_msgs/msg/Header'](
+                    stamp=T['builtin_interfaces/msg/Time'](sec=1, nanosec=0), frame_id=''),
+                pose=T['geometry_msgs/msg/Pose'](
+                    position=T['geometry_msgs/msg/Point'](x=float(i), y=0.0, z=0.0),
+                    orientation=T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0,
+                                                                  w=1.0)))
+            w.write(conn, 1, ts.serialize_cdr(msg, topics.POSE_TYPE))
+    data = read_run(tmp_path / 'bare')
+    assert data.robot_prefix == 'bot' and data.num_robots == 2 and data.run_info == {}
+    assert data.poses.shape == (1, 2, 3)
+    assert any('no run description' in w for w in data.warnings)
