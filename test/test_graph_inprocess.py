@@ -50,7 +50,7 @@ def test_paper_run_aggregates_without_collision(paper_run):
     # Paper, Table 2: mean delta~ 5.8 over 100 runs; Fig. 5c keeps every run within a
     # few units of delta* = 4.83 at 40 s.
     assert final.delta_star <= final.delta_tilde < 8.0
-    assert np.all(run.metrics['collisions'] == 0)
+    assert np.all(run.metrics.collisions == 0)
 
 
 def test_bag_holds_exactly_what_was_published(paper_run):
@@ -75,4 +75,4 @@ def test_graph_reproduces_the_core_trajectory_bit_for_bit(paper_run):
     # x and y travel as float64 unchanged; theta only as a quaternion.
     assert np.array_equal(recorded[:, :, :2], core.poses[:, :, :2])
     assert np.array_equal(recorded[:, :, 2], transmit_poses(core.poses)[..., 2])
-    assert np.array_equal(run.modes[:STEPS], core.modes)
+    assert np.array_equal(run.switching.modes[:STEPS], core.modes)

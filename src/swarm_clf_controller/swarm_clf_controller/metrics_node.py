@@ -125,7 +125,7 @@ class MetricsNode(Node):
         v = self._values
         return {
             'num_robots': v['num_robots'], 'robot_prefix': v['robot_prefix'],
-            'strategy': v['strategy'], 'params': self.params.to_dict(),
+            'strategy': v['strategy'], 'parameters': self.params.to_dict(),
             'target': None if self.target is None else self.target.tolist(),
             'delta_star': delta_star(v['num_robots']), 'recorder': 'metrics_node',
         }

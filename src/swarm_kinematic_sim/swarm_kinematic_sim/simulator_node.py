@@ -135,12 +135,12 @@ class SimulatorNode(Node):
         """Return what a recorder stores about this simulation (JSON-serialisable)."""
         v = self._values
         return {
-            'num_robots': v['num_robots'], 'seed': v['seed'], 'timing_mode': v['timing_mode'],
+            'num_robots': v['num_robots'], 'seed': v['seed'], 'timing': v['timing_mode'],
             'robot_prefix': v['robot_prefix'], 'duration': v['duration'],
             'arena': [v['arena_width'], v['arena_height']],
             'explicit_initial_poses': bool(v['initial_poses']),
             'initial_poses': self.poses.tolist() if self.k == 0 else None,
-            'params': self.params.to_dict(),
+            'parameters': self.params.to_dict(),
         }
 
     def _apply(self, candidate: dict) -> None:
