@@ -238,7 +238,11 @@ class MetricsNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_clf_controller metrics_node``."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace
+        print(f'metrics_node: cannot start ROS: {exc}', file=sys.stderr)
+        return 2
     node = None
     stop = {'now': False}
 

@@ -225,7 +225,11 @@ class SimulatorNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_kinematic_sim simulator_node``."""
-    rclpy.init(args=args)
+    try:
+        rclpy.init(args=args)
+    except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace
+        print(f'simulator_node: cannot start ROS: {exc}', file=sys.stderr)
+        return 2
     node = None
     try:
         node = SimulatorNode()
