@@ -95,8 +95,14 @@ def core_metrics(poses: np.ndarray, modes: np.ndarray, strategy: str,
 def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
               strategy: str = 'clf_ca', use_core: bool = True, poses: np.ndarray | None = None,
               run_info: dict | None = None, chunk_bytes: int | None = None,
-              close: bool = True, stale_robot: int | None = None) -> SyntheticRun:
-    """Record a synthetic run into a new bag at `path` and return what was written."""
+              close: bool = True, stale_robot: int | None = None,
+              with_metrics: bool = True,
+              tamper: tuple[int, str, float] | None = None) -> SyntheticRun:
+    """Record a synthetic run into a new bag at `path` and return what was written.
+
+    tamper=(step, field, factor) multiplies one recorded metric by factor (the returned
+    metrics hold the true value).
+    """
     ts = shared_typestore()
     T = ts.types
     params = SwarmParams()
@@ -180,10 +186,14 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
                       'min_distance': rng.uniform(0.1, 1), 'collisions': 0}
         for name, value in values.items():
             metrics[name][k] = value
+        if tamper is not None and tamper[0] == k:
+            values = dict(values)
+            values[tamper[1]] = type(values[tamper[1]])(values[tamper[1]] * tamper[2])
         msg = T[topics.METRICS_TYPE](
             header=Header(stamp=stamp, frame_id='world'), num_robots=n, strategy=strategy,
             **values)
-        put(topics.METRICS_TOPIC, t, msg, topics.METRICS_TYPE)
+        if with_metrics:
+            put(topics.METRICS_TOPIC, t, msg, topics.METRICS_TYPE)
     if close:
         bag.close()
     return SyntheticRun(Path(path), run_info, stamps, sent, modes, g, stale, compute_time,
