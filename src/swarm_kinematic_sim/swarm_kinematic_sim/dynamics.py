@@ -57,7 +57,7 @@ def _speeds(modes: np.ndarray, params: SwarmParams) -> tuple[np.ndarray, np.ndar
 
 
 def velocity(poses: np.ndarray, modes: np.ndarray, params: SwarmParams) -> np.ndarray:
-    """The switched vector field f_sigma(x) of eq. 4-5.
+    """Evaluate the switched vector field f_sigma(x) of eq. 4-5.
 
     Args:
         poses: (N, 3) or (B, N, 3) poses [x, y, theta], m and rad.

@@ -63,7 +63,7 @@ def quaternion_to_yaw(qx: np.ndarray | float, qy: np.ndarray | float,
 
 
 def transmit_poses(poses: np.ndarray) -> np.ndarray:
-    """The poses as the controller receives them through geometry_msgs/PoseStamped.
+    """Return the poses as the controller receives them through a PoseStamped.
 
     x and y travel as float64 unchanged; theta goes through `yaw_to_quaternion` and
     `quaternion_to_yaw`, so it comes back wrapped to [-pi, pi] and rounded.
