@@ -19,5 +19,7 @@ import pytest
 @pytest.mark.linter
 @pytest.mark.pep257
 def test_pep257():
-    rc = main(argv=['.', 'test'])
+    # The ament convention, plus Google-style docstrings (summary on the first line,
+    # 'Args:' / 'Returns:' sections without dashed underlines), as rosbags writes them.
+    rc = main(argv=['.', 'test', '--add-ignore', 'D213', 'D406', 'D407', 'D413'])
     assert rc == 0, 'Found code style errors / warnings'
