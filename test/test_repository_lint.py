@@ -27,9 +27,8 @@ import subprocess
 import xml.dom.minidom
 
 from catkin_pkg.package import parse_package
-import pytest
-
 from conftest import WORKSPACE
+import pytest
 
 HEADER = (WORKSPACE / 'tools' / 'license_header.txt').read_text().splitlines()
 

@@ -23,11 +23,10 @@ import subprocess
 import sys
 
 from ament_index_python.packages import get_package_prefix, get_packages_with_prefixes
+from conftest import WORKSPACE
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
-
-from conftest import WORKSPACE
 
 PACKAGES = ('swarm_interfaces', 'swarm_kinematic_sim', 'swarm_clf_controller')
 EXECUTABLES = {
@@ -65,10 +64,10 @@ def test_every_package_is_in_the_ament_index():
 def test_executables_are_where_ros2_run_looks(pkg, exe):
     path = Path(get_package_prefix(pkg)) / 'lib' / pkg / exe
     assert path.is_file() and os.access(path, os.X_OK), f'{path} is not an executable'
-    out = subprocess.run([str(path), '--ros-args', '--help'], capture_output=True,
+    out = subprocess.run([str(path), '--help'], capture_output=True,
                          text=True, timeout=60)
     assert out.returncode == 0, out.stderr
-    assert '--ros-args' in out.stdout
+    assert exe in out.stdout and 'num_robots' in out.stdout and '--ros-args' in out.stdout
 
 
 @pytest.mark.parametrize('pkg', ['swarm_kinematic_sim', 'swarm_clf_controller'])

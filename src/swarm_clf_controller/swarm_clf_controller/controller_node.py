@@ -36,16 +36,15 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import Bool
+from swarm_clf_controller.pose_sets import Offer, PoseCollector
+from swarm_clf_controller.strategies import decide, STRATEGIES
 from swarm_interfaces.msg import SwitchingString
 from swarm_kinematic_sim import topics
 from swarm_kinematic_sim.messages import pose_fields, poses_from_fields, time_from_ns
 from swarm_kinematic_sim.params import SwarmClfError, validate_target
 from swarm_kinematic_sim.qos import DATA_QOS
-from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            swarm_params_from)
-
-from swarm_clf_controller.pose_sets import Offer, PoseCollector
-from swarm_clf_controller.strategies import decide, STRATEGIES
+from swarm_kinematic_sim.ros_params import (declare, help_text, install_guard, Spec,
+                                            swarm_param_specs, swarm_params_from, wants_help)
 
 NODE_SPECS = {
     'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
@@ -199,6 +198,10 @@ class ControllerNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_clf_controller controller_node``."""
+    if wants_help(args):
+        specs = {**swarm_param_specs(), **NODE_SPECS}
+        print(help_text('swarm_clf_controller', 'controller_node', __doc__, specs))
+        return 0
     try:
         rclpy.init(args=args)
     except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace

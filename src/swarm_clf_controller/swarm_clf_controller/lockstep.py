@@ -30,11 +30,10 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
-from swarm_kinematic_sim.params import SwarmParams
-from swarm_kinematic_sim.simulator_node import SimulatorNode
-
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.metrics_node import MetricsNode
+from swarm_kinematic_sim.params import SwarmParams
+from swarm_kinematic_sim.simulator_node import SimulatorNode
 
 
 @dataclass(frozen=True)

@@ -41,26 +41,25 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Bool, String
-from swarm_interfaces.msg import SwarmMetrics, SwitchingString
-from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.messages import ns_from_time, pose_fields, poses_from_fields
-from swarm_kinematic_sim.messages import time_from_ns
-from swarm_kinematic_sim.params import SwarmClfError, validate_target
-from swarm_kinematic_sim.qos import DATA_QOS, INFO_QOS
-from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            swarm_params_from)
-
 from swarm_clf_controller.bag_io import BagWriter
 from swarm_clf_controller.metrics import compute_metrics
 from swarm_clf_controller.packing import delta_star
 from swarm_clf_controller.pose_sets import Offer, PoseCollector
 from swarm_clf_controller.strategies import decide, STRATEGIES
+from swarm_interfaces.msg import SwarmMetrics, SwitchingString
+from swarm_kinematic_sim import topics
+from swarm_kinematic_sim.messages import (ns_from_time, pose_fields, poses_from_fields,
+                                          time_from_ns)
+from swarm_kinematic_sim.params import SwarmClfError, validate_target
+from swarm_kinematic_sim.qos import DATA_QOS, INFO_QOS
+from swarm_kinematic_sim.ros_params import (declare, help_text, install_guard, Spec,
+                                            swarm_param_specs, swarm_params_from, wants_help)
 
 NODE_SPECS = {
     'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
     'robot_prefix': Spec('robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)',
                          read_only=True),
-    'strategy': Spec('clf_ca', 'Law whose V and V-dot are reported (as the controller\'s)',
+    'strategy': Spec('clf_ca', "Law whose V and V-dot are reported (the controller's)",
                      choices=STRATEGIES),
     'target_x': Spec(0.0, 'clf_track: x of the target point p_o [m]', -1e6, 1e6),
     'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
@@ -238,6 +237,10 @@ class MetricsNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_clf_controller metrics_node``."""
+    if wants_help(args):
+        specs = {**swarm_param_specs(), **NODE_SPECS}
+        print(help_text('swarm_clf_controller', 'metrics_node', __doc__, specs))
+        return 0
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace

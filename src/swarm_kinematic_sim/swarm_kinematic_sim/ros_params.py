@@ -151,3 +151,33 @@ def install_guard(node: Node, specs: dict[str, Spec], values: dict[str, Any],
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)
+
+
+def help_text(package: str, node_name: str, doc: str, specs: dict[str, Spec]) -> str:
+    """Return the --help text of a node: usage, its docstring and every parameter."""
+    lines = [f'usage: ros2 run {package} {node_name} [--ros-args [-p NAME:=VALUE ...] '
+             '[--params-file FILE]]', '', doc.strip(), '',
+             f'Parameters (defaults: Table 1 of the paper; a YAML file with them is '
+             f'share/{package}/config/):']
+    for name, spec in specs.items():
+        default = '(none)' if spec.default is None else repr(spec.default)
+        rng = ''
+        if spec.choices:
+            rng = ' one of ' + ', '.join(spec.choices)
+        elif spec.low is not None or spec.high is not None:
+            low = '-inf' if spec.low is None else f'{spec.low:g}'
+            high = 'inf' if spec.high is None else f'{spec.high:g}'
+            rng = f' range [{low}, {high}]'
+        flag = ' (read-only)' if spec.read_only else ''
+        lines.append(f'  {name} = {default}{rng}{flag}')
+        lines.append(f'      {spec.description}')
+    return '\n'.join(lines)
+
+
+def wants_help(argv: Sequence[str] | None) -> bool:
+    """Return True when the non-ROS command-line arguments ask for -h or --help."""
+    import sys
+
+    from rclpy.utilities import remove_ros_args
+    args = remove_ros_args(list(sys.argv if argv is None else argv))[1:]
+    return '-h' in args or '--help' in args

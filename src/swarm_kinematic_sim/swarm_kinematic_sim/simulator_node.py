@@ -30,15 +30,15 @@ import json
 import sys
 import time
 
+from geometry_msgs.msg import PoseStamped
 import numpy as np
+from rcl_interfaces.msg import ParameterType
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rcl_interfaces.msg import ParameterType
 from rosgraph_msgs.msg import Clock as ClockMsg
-from geometry_msgs.msg import PoseStamped
 from std_msgs.msg import Bool, String
 from swarm_interfaces.msg import SwitchingString
 
@@ -46,10 +46,10 @@ from swarm_kinematic_sim import topics
 from swarm_kinematic_sim.dynamics import step
 from swarm_kinematic_sim.initial import random_poses
 from swarm_kinematic_sim.messages import ns_from_time, pose_messages, time_from_ns
-from swarm_kinematic_sim.params import SwarmClfError, SwarmParams, validate_poses
+from swarm_kinematic_sim.params import SwarmClfError, validate_poses
 from swarm_kinematic_sim.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
-from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            swarm_params_from)
+from swarm_kinematic_sim.ros_params import (declare, help_text, install_guard, Spec,
+                                            swarm_param_specs, swarm_params_from, wants_help)
 
 TIMING_MODES = ('lockstep', 'realtime')
 
@@ -225,6 +225,10 @@ class SimulatorNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_kinematic_sim simulator_node``."""
+    if wants_help(args):
+        specs = {**swarm_param_specs(), **NODE_SPECS}
+        print(help_text('swarm_kinematic_sim', 'simulator_node', __doc__, specs))
+        return 0
     try:
         rclpy.init(args=args)
     except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace
@@ -238,7 +242,8 @@ def main(args=None) -> int:
         while rclpy.ok() and not node.done:
             executor.spin_once(timeout_sec=0.1)
         if node.done:
-            node.get_logger().info(f'finished after {node.k} steps ({node.k * node.params.T:.3f} s)')
+            node.get_logger().info(
+                f'finished after {node.k} steps ({node.k * node.params.T:.3f} s)')
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (SwarmClfError, ValueError, ParameterException) as exc:
