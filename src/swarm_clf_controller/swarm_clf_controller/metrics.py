@@ -147,20 +147,20 @@ def modified_dispersion(poses: np.ndarray, d_bar: float) -> float | np.ndarray:
     return second_moment(poses) / (d_bar * d_bar)
 
 
-def eta(delta_tilde: float | np.ndarray, delta_star_value: float) -> float | np.ndarray:
+def eta(delta_tilde: float | np.ndarray, delta_star: float) -> float | np.ndarray:
     """Percentage error of eq. 29: |delta~ - delta*| / delta* * 100.
 
     Args:
         delta_tilde: Modified dispersion(s).
-        delta_star_value: Optimal dispersion delta*(N) (> 0).
+        delta_star: Optimal dispersion delta*(N) (> 0), e.g. packing.delta_star(N).
 
     Returns:
         Percent, float or array of the shape of delta_tilde.
 
     """
-    ds = float(delta_star_value)
+    ds = float(delta_star)
     if not np.isfinite(ds) or ds <= 0.0:
-        raise SwarmClfError('delta_star', delta_star_value, '0 < delta_star < inf')
+        raise SwarmClfError('delta_star', delta_star, '0 < delta_star < inf')
     out = np.abs((np.asarray(delta_tilde, dtype=np.float64) - ds) / ds) * 100.0
     return out.item() if out.ndim == 0 else out
 
