@@ -33,7 +33,8 @@ import numpy as np
 from swarm_clf_controller import metrics as mt
 from swarm_clf_controller.strategies import decide, validate_strategy
 from swarm_kinematic_sim.dynamics import step_unchecked
-from swarm_kinematic_sim.params import SwarmClfError, SwarmParams, validate_poses
+from swarm_kinematic_sim.params import (SwarmClfError, SwarmParams, validate_modes,
+                                        validate_poses)
 
 __all__ = [
     'BATCH_METRICS',
@@ -140,6 +141,7 @@ def rollout(poses0: np.ndarray, params: SwarmParams, strategy: str, steps: int, 
     traj[0] = poses
     for k in range(steps):
         res = decide(strategy, _seen(traj[k], observe), params, target)
+        validate_modes(res.sigma, poses.shape[:-1], name='observed modes')
         modes[k] = res.sigma
         g[k] = res.g
         v[k] = res.v
@@ -217,6 +219,7 @@ def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str, steps:
         res = None
         if k < steps or (recording and wants_decision):
             res = decide(strategy, _seen(poses, observe), params, target)
+            validate_modes(res.sigma, poses.shape[:-1], name='observed modes')
         if recording:
             values = _state_metrics(poses, params, names, delta_star)
             if res is not None:
