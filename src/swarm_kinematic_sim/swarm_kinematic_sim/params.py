@@ -259,12 +259,12 @@ class SwarmParams:
 
     @property
     def d_bar_factor(self) -> float:
-        """The ratio d_bar / r (2.9 in the paper)."""
+        """Return the ratio d_bar / r (2.9 in the paper)."""
         return self.d_bar / self.r
 
     @property
     def d_min_factor(self) -> float:
-        """The ratio d_min / r (2.1 in the paper)."""
+        """Return the ratio d_min / r (2.1 in the paper)."""
         return self.d_min / self.r
 
     # -- construction and export --------------------------------------------------------
