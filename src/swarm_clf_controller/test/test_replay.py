@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections import defaultdict
 import time
 
-from bag_helpers import T_NS, write_run
+from bag_helpers import shared_typestore, T_NS, write_run
 import numpy as np
 import pytest
 import rclpy
@@ -266,3 +266,32 @@ def test_main_replays_a_bag_and_reports_bad_input(tmp_path, capsys):
     assert 'Traceback' not in err
     assert replay_node.main(['replay_node', '--help']) == 0
     assert 'recorded timing, as raw CDR' in capsys.readouterr().out
+
+
+def test_replayed_poses_drive_a_fresh_controller_to_the_recorded_modes(tmp_path, context):
+    from swarm_clf_controller.controller_node import ControllerNode
+    run = write_run(tmp_path / 'run', n=4, steps=15, seed=11, strategy='clf_ca')
+    ts = shared_typestore()
+    listener = Node('listener', context=context)
+    got = _record(listener, {topics.SWITCHING_STRING_TOPIC: topics.SWITCHING_STRING_TYPE})
+    controller = ControllerNode(context=context, parameter_overrides=[
+        Parameter('num_robots', value=4), Parameter('strategy', value='clf_ca')])
+    node = replay_node.ReplayNode(context=context, parameter_overrides=[
+        Parameter('bag', value=str(run.path)), Parameter('rate', value=5.0),
+        Parameter('topic_regex', value=r'/robot_[0-9]+/pose'),
+        Parameter('wait_for_subscribers', value=1)])  # the controller's pose subscriptions
+    executor = SingleThreadedExecutor(context=context)
+    for n in (listener, controller, node):
+        executor.add_node(n)
+    try:
+        assert _spin_until(executor, lambda: len(got[topics.SWITCHING_STRING_TOPIC]) >= 15)
+        strings = [ts.deserialize_cdr(b, topics.SWITCHING_STRING_TYPE)
+                   for b in got[topics.SWITCHING_STRING_TOPIC]]
+        stamps = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in strings]
+        assert stamps == run.stamps_ns.tolist()
+        np.testing.assert_array_equal(np.array([s.modes for s in strings]), run.modes)
+        assert run.modes.any() and not run.modes.all()  # a non-trivial string
+    finally:
+        executor.shutdown()
+        for n in (node, controller, listener):
+            n.destroy_node()
