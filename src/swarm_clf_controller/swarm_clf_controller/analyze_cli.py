@@ -160,13 +160,25 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         return EXIT_NOTHING_READABLE
     summaries = []
     series = []
+    analysed = []
     for run in runs:
-        ts = analysis.time_series(run)
-        summary = analysis.summarize_run(run, check=not args.no_check, series=ts)
+        try:
+            ts = analysis.time_series(run)
+            summary = analysis.summarize_run(run, check=not args.no_check, series=ts)
+        except Exception as exc:  # noqa: BLE001 (one bad run must not stop the rest)
+            text = f'{run.path}: cannot be analysed ({type(exc).__name__}: {exc})'
+            report.error(text)
+            errors.append(text)
+            continue
         for text in summary.warnings:
             report.warning(text)
         summaries.append(summary)
         series.append(ts)
+        analysed.append(run)
+    runs = analysed
+    if not runs:
+        report.error(f'nothing analysable at {path}')
+        return EXIT_NOTHING_READABLE
     summary = analysis.summarize(summaries, errors)
     out.write(analysis.summary_table(summary))
     if len(runs) == 1:

@@ -26,14 +26,18 @@ and one MCAP file ``<name>.mcap`` (rosbags' writer, uncompressed, CDR messages).
 - ``/<prefix>_<i>/pose`` (geometry_msgs/msg/PoseStamped), ``/<prefix>_<i>/mode``
   (std_msgs/msg/Bool), ``/swarm/switching_string``, ``/swarm/metrics``, ``/clock``:
   whatever the recorder subscribed to (names in swarm_kinematic_sim.topics), written
-  as the raw CDR bytes received, with the receive time as log time.
+  as the raw CDR bytes received. The log time is the recorder's choice: metrics_node uses
+  the header stamp (simulated time in lockstep), so replay follows the recorded timing.
+  A JSON ``/swarm/simulator_info`` (std_msgs/String) is read into
+  ``RunData.run_info['simulator']``.
 - ``metadata.yaml`` ``custom_data``: ``swarm_clf.run`` = the same run description JSON,
   ``swarm_clf.bag_format`` = "1". It is only written by `BagWriter.close`.
 
 The run description (``run_info``) is a JSON object chosen by the recorder. The reader
 uses these keys when present: ``num_robots`` (int), ``robot_prefix`` (str, default
 "robot"), ``strategy`` (str), ``seed`` (int), ``parameters`` (the
-``SwarmParams.to_dict()`` mapping), ``target`` ([x, y] or null), ``duration`` [s] and
+``SwarmParams.to_dict()`` mapping; ``params`` is accepted too), ``target`` ([x, y] or
+null), ``duration`` [s] and
 ``timing`` ("lockstep" or "realtime"); other keys are kept as they are.
 
 Chunking and killed writers
@@ -53,6 +57,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 from pathlib import Path
 import re
 import struct
@@ -768,6 +773,18 @@ def decode_pose_cdr(data: bytes) -> tuple[int, tuple[float, ...]] | None:
     return sec * 1_000_000_000 + nanosec, _POSE_VALUES.unpack_from(data, 4 + rel)
 
 
+#: Same rule as swarm_kinematic_sim.messages.pose_fields (what the nodes accept).
+QUATERNION_NORM_TOLERANCE = 1e-3
+
+
+def _valid_pose(*values: float) -> bool:
+    if not all(math.isfinite(v) for v in values):
+        return False
+    qx, qy, qz, qw = values[3:]
+    norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    return abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE
+
+
 def _stamp_ns(header: Any) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
@@ -909,6 +926,7 @@ def _poses(msgs_by_robot: dict[int, list[RawMessage]], n: int, deser: Callable,
     seen: dict[int, np.ndarray] = {}
     duplicates = 0
     bad = 0
+    invalid = 0
     for index, msgs in msgs_by_robot.items():
         for m in msgs:
             decoded = decode_pose_cdr(m.data)
@@ -920,7 +938,10 @@ def _poses(msgs_by_robot: dict[int, list[RawMessage]], n: int, deser: Callable,
                     continue
                 p, q = msg.pose.position, msg.pose.orientation
                 decoded = (_stamp_ns(msg.header), (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
-            stamp, (x, y, _z, qx, qy, qz, qw) = decoded
+            stamp, (x, y, z, qx, qy, qz, qw) = decoded
+            if not _valid_pose(x, y, z, qx, qy, qz, qw):
+                invalid += 1
+                continue
             row = per_stamp.get(stamp)
             if row is None:
                 row = per_stamp[stamp] = np.full((n, 6), np.nan)
@@ -932,6 +953,9 @@ def _poses(msgs_by_robot: dict[int, list[RawMessage]], n: int, deser: Callable,
             row[index] = (x, y, qx, qy, qz, qw)
     if bad:
         warnings.append(f'{path}: {bad} pose messages were undecodable; left out')
+    if invalid:
+        warnings.append(f'{path}: {invalid} pose messages with a non-finite field or a '
+                        'non-unit quaternion were left out (the controller rejects them)')
     if duplicates:
         warnings.append(f'{path}: {duplicates} duplicate pose messages (same robot and '
                         'stamp) were ignored')

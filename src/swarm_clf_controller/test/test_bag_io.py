@@ -384,3 +384,29 @@ def test_prefix_and_n_are_inferred_without_run_info(tmp_path):
     assert data.robot_prefix == 'bot' and data.num_robots == 2 and data.run_info == {}
     assert data.poses.shape == (1, 2, 3)
     assert any('no run description' in w for w in data.warnings)
+
+
+def test_invalid_poses_are_left_out_like_the_controller_does(tmp_path):
+    ts = typestore()
+    T = ts.types
+
+    def pose(k, x, qw=1.0):
+        return T[topics.POSE_TYPE](
+            header=T['std_msgs/msg/Header'](
+                stamp=T['builtin_interfaces/msg/Time'](sec=k, nanosec=0), frame_id='w'),
+            pose=T['geometry_msgs/msg/Pose'](
+                position=T['geometry_msgs/msg/Point'](x=x, y=0.0, z=0.0),
+                orientation=T['geometry_msgs/msg/Quaternion'](x=0.0, y=0.0, z=0.0, w=qw)))
+
+    with BagWriter(tmp_path / 'a', run_info={'num_robots': 2}, typestore=ts) as bag:
+        for i in range(2):
+            bag.add_topic(topics.pose_topic(i), topics.POSE_TYPE)
+        for k in range(3):
+            bag.write_msg(topics.pose_topic(0), k, pose(k, float('nan') if k == 1 else 0.0))
+            bag.write_msg(topics.pose_topic(1), k, pose(k, 1.0, qw=0.5 if k == 2 else 1.0))
+    data = read_run(tmp_path / 'a')
+    np.testing.assert_array_equal(data.pose_stamps_ns, [0])
+    assert np.isfinite(data.poses).all()
+    text = '\n'.join(data.warnings)
+    assert '2 pose messages with a non-finite field or a non-unit quaternion' in text
+    assert '2 of 3 pose stamps are incomplete' in text
