@@ -329,7 +329,7 @@ class MetricsCheck:
 
     @property
     def ok(self) -> bool:
-        """True when the check ran and found no mismatch."""
+        """Return True when the check ran and found no mismatch."""
         return self.skipped is None and not self.mismatches
 
     def describe(self) -> str:

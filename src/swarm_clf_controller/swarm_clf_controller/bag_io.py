@@ -274,32 +274,32 @@ class BagWriter:
 
     @property
     def path(self) -> Path:
-        """The bag directory."""
+        """Return the bag directory."""
         return self._path
 
     @property
     def closed(self) -> bool:
-        """True once `close` ran."""
+        """Return True once `close` ran."""
         return self._closed
 
     @property
     def messages_written(self) -> int:
-        """Messages handed to `write` so far, run_info included."""
+        """Return the number of messages handed to `write`, run_info included."""
         return self._written
 
     @property
     def messages_flushed(self) -> int:
-        """Messages already on disk in complete chunks (they survive a killed writer)."""
+        """Return the number of messages on disk in complete chunks (they survive a kill)."""
         return self._flushed
 
     @property
     def chunk_control(self) -> bool:
-        """False if this rosbags version hides its chunks (then 1 MiB chunks only)."""
+        """Return False if this rosbags version hides its chunks (then 1 MiB chunks)."""
         return self._chunk_control
 
     @property
     def topics(self) -> dict[str, str]:
-        """Registered topics: name -> message type."""
+        """Return the registered topics: name -> message type."""
         return {name: conn.msgtype for name, conn in self._connections.items()}
 
     # -- writing -------------------------------------------------------------------------
@@ -735,7 +735,7 @@ class RunData:
 
     @property
     def strategy(self) -> str:
-        """The strategy of run_info, else of the metrics messages, else ''."""
+        """Return the strategy of run_info, else of the metrics messages, else ''."""
         value = self.run_info.get('strategy')
         if isinstance(value, str):
             return value
@@ -743,7 +743,7 @@ class RunData:
 
     @property
     def seed(self) -> int | None:
-        """The seed of the run (run_info, else the simulator's description), or None."""
+        """Return the run's random seed: run_info, else the simulator's description, or None."""
         value = run_info_value(self.run_info, 'seed')
         return value if isinstance(value, int) and not isinstance(value, bool) else None
 

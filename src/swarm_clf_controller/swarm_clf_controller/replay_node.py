@@ -196,7 +196,7 @@ class Player:
 
     @property
     def finished(self) -> bool:
-        """True once the last message was handed out (never with loop)."""
+        """Return True once the last message was handed out (never with loop)."""
         return not self.loop and self.passes >= 1
 
     def next_time(self) -> float | None:
@@ -342,7 +342,7 @@ class ReplayNode(Node):
 
     @property
     def published(self) -> int:
-        """Messages published so far."""
+        """Return the number of messages published so far."""
         return self.player.published
 
     def _ready(self) -> bool:
