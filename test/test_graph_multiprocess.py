@@ -23,6 +23,10 @@ import subprocess
 from ament_index_python.packages import get_package_prefix, get_package_share_directory
 import numpy as np
 from swarm_clf_controller.bag_io import read_run
+from swarm_clf_controller.rollout import rollout
+from swarm_kinematic_sim.geometry import transmit_poses
+from swarm_kinematic_sim.initial import random_poses
+from swarm_kinematic_sim.params import SwarmParams
 
 
 def executable(pkg: str, exe: str, yaml: str, **params) -> list[str]:
@@ -59,3 +63,9 @@ def test_three_processes_aggregate_and_record(tmp_path):
     assert run.metrics.kappa[-1] == 1.0
     assert np.all(run.metrics.collisions == 0)
     assert run.metrics.delta[-1] < run.metrics.delta[0]
+    # Lockstep across processes is as deterministic as in one: the core's trajectory.
+    params = SwarmParams()
+    core = rollout(random_poses(6, seed=11, params=params), params, 'clf_ca', steps,
+                   observe=transmit_poses)
+    assert np.array_equal(run.switching.modes[:steps], core.modes)
+    assert np.array_equal(run.poses[:, :, :2], core.poses[:, :, :2])

@@ -33,13 +33,14 @@ import numpy as np
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Bool
 from swarm_clf_controller.pose_sets import Offer, PoseCollector
 from swarm_clf_controller.strategies import decide, STRATEGIES
 from swarm_interfaces.msg import SwitchingString
 from swarm_kinematic_sim import topics
+from swarm_kinematic_sim.executors import make_executor
 from swarm_kinematic_sim.messages import pose_fields, poses_from_fields, time_from_ns
 from swarm_kinematic_sim.params import SwarmClfError, validate_target
 from swarm_kinematic_sim.qos import DATA_QOS
@@ -210,9 +211,10 @@ def main(args=None) -> int:
     node = None
     try:
         node = ControllerNode()
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
-        executor.spin()
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (SwarmClfError, ValueError, ParameterException) as exc:

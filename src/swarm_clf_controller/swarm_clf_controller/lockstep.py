@@ -28,10 +28,10 @@ from typing import Callable, Sequence
 import numpy as np
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.metrics_node import MetricsNode
+from swarm_kinematic_sim.executors import make_executor
 from swarm_kinematic_sim.params import SwarmParams
 from swarm_kinematic_sim.simulator_node import SimulatorNode
 
@@ -84,7 +84,7 @@ def run_graph(*, num_robots: int = 6, duration: float = 40.0, strategy: str = 'c
     if target is not None:
         strat.update(target_x=float(target[0]), target_y=float(target[1]))
     sim_values = dict(common, seed=seed, timing_mode='lockstep', duration=duration,
-                      min_subscribers=2)
+                      min_subscribers=2, start_delay=0.0)
     if initial_poses is not None:
         sim_values['initial_poses'] = [float(v) for v in np.ravel(initial_poses)]
     context = Context()
@@ -101,7 +101,7 @@ def run_graph(*, num_robots: int = 6, duration: float = 40.0, strategy: str = 'c
         nodes.append(controller)
         sim = SimulatorNode(context=context, parameter_overrides=_overrides(sim_values))
         nodes.append(sim)
-        executor = SingleThreadedExecutor(context=context)
+        executor = make_executor(context)
         for node in nodes:
             executor.add_node(node)
         total = sim.final_step

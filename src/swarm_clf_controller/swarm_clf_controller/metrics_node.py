@@ -14,9 +14,9 @@
 
 """metrics_node: per-step swarm metrics, and the recorder of the run's MCAP bag.
 
-At every step (a complete pose set plus the switching string of the same stamp) it
-computes kappa, delta, delta~, eta (against delta*(N)), V, V-dot under the applied
-string, the minimum distance and the collision count, and publishes them on
+At every step the controller decided (its switching string, and the poses of that stamp
+of every robot it did not list as stale) it computes kappa, delta, delta~, eta (against
+delta*(N)), V, V-dot under the applied string, the minimum distance and the collision count, and publishes them on
 ``/swarm/metrics``. It records every pose, mode bit, switching string, metrics message
 and the simulator's description to a rosbag2 bag in MCAP storage under
 ``<bag_dir>/<run_name>/``, taking raw CDR from raw subscriptions and writing it with
@@ -35,8 +35,9 @@ import time
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.signals import SignalHandlerOptions
@@ -44,10 +45,10 @@ from std_msgs.msg import Bool, String
 from swarm_clf_controller.bag_io import BagWriter
 from swarm_clf_controller.metrics import compute_metrics
 from swarm_clf_controller.packing import delta_star
-from swarm_clf_controller.pose_sets import Offer, PoseCollector
 from swarm_clf_controller.strategies import decide, STRATEGIES
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_kinematic_sim import topics
+from swarm_kinematic_sim.executors import make_executor
 from swarm_kinematic_sim.messages import (ns_from_time, pose_fields, poses_from_fields,
                                           time_from_ns)
 from swarm_kinematic_sim.params import SwarmClfError, validate_target
@@ -92,9 +93,8 @@ class MetricsNode(Node):
         n = self.num_robots = v['num_robots']
         prefix = topics.check_prefix(v['robot_prefix'])
         self.delta_star = delta_star(n)
-        self.collector = PoseCollector(n, v['pose_timeout'])
-        self._sets: dict[int, object] = {}
-        self._strings: dict[int, np.ndarray] = {}
+        self._rows: dict[int, dict[int, np.ndarray]] = {}
+        self._strings: dict[int, tuple[SwitchingString, float]] = {}
         self.last_stamp_ns = 0
         self.written_stamp_ns = -1
         self.metrics_count = 0
@@ -115,6 +115,8 @@ class MetricsNode(Node):
         self._raw(topics.SWITCHING_STRING_TOPIC, topics.SWITCHING_STRING_TYPE,
                   self._on_string)
         self._raw(topics.SIMULATOR_INFO_TOPIC, topics.SIMULATOR_INFO_TYPE, None, INFO_QOS)
+        self._timer = self.create_timer(min(0.05, v['pose_timeout'] / 2), self._expire,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f'{n} robots, delta*({n}) = {self.delta_star:.4f}, recording to '
             f'{self.bag_path or "(not recording)"}')
@@ -169,61 +171,88 @@ class MetricsNode(Node):
                 stamp_ns, row = pose_fields(msg)
             except ValueError:
                 return  # recorded as received; the controller warns about it
-            fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
-            if fate is Offer.ACCEPTED:
-                for pose_set in closed:
-                    self._sets[pose_set.stamp_ns] = pose_set
-                    self._try_publish(pose_set.stamp_ns)
+            if stamp_ns <= self.written_stamp_ns:
+                return  # a resent or late pose of a step already done
+            self._rows.setdefault(stamp_ns, {})[index] = row
+            self._try_publish(stamp_ns)
         return handler
 
     def _on_string(self, msg: SwitchingString) -> None:
         stamp = ns_from_time(msg.header.stamp)
-        self._strings[stamp] = np.asarray(msg.modes, dtype=bool)
-        self._try_publish(stamp)
+        if stamp > self.written_stamp_ns:
+            self._strings[stamp] = (msg, time.monotonic())
+            self._try_publish(stamp)
 
-    def _try_publish(self, stamp_ns: int) -> None:
-        pose_set = self._sets.get(stamp_ns)
-        sigma = self._strings.get(stamp_ns)
-        if pose_set is None or sigma is None:
+    def _try_publish(self, stamp_ns: int, *, force: bool = False) -> None:
+        """Publish the metrics of `stamp_ns` once its decision and poses are in."""
+        entry = self._strings.get(stamp_ns)
+        if entry is None:
             return
-        del self._sets[stamp_ns], self._strings[stamp_ns]
-        for old in [s for s in self._sets if s < stamp_ns]:
-            del self._sets[old]
-        for old in [s for s in self._strings if s < stamp_ns]:
-            del self._strings[old]
-        self.publish_metrics(pose_set, sigma)
+        string = entry[0]
+        rows = self._rows.get(stamp_ns, {})
+        stale = set(int(i) for i in string.stale)
+        wanted = [i for i in range(self.num_robots) if i not in stale]
+        if not force and not all(i in rows for i in wanted):
+            return
+        present = np.array([i for i in wanted if i in rows], dtype=np.int64)
+        self._rows = {s: r for s, r in self._rows.items() if s > stamp_ns}
+        self._strings = {s: e for s, e in self._strings.items() if s > stamp_ns}
+        fields = (np.stack([rows[int(i)] for i in present]) if present.size
+                  else np.zeros((0, 6)))
+        self.publish_metrics(stamp_ns, present, fields, np.asarray(string.modes, dtype=bool))
 
-    def publish_metrics(self, pose_set, sigma: np.ndarray) -> None:
-        """Compute, publish and record the metrics of one decided step."""
+    def _expire(self) -> None:
+        """Publish decisions whose poses did not all arrive within pose_timeout."""
+        now = time.monotonic()
+        for stamp, (_msg, since) in sorted(self._strings.items()):
+            if now - since > self._values['pose_timeout']:
+                self.get_logger().warn(
+                    f'poses of stamp {stamp} ns incomplete after '
+                    f'{self._values["pose_timeout"]} s: metrics over the robots present',
+                    throttle_duration_sec=5.0)
+                self._try_publish(stamp, force=True)
+
+    def publish_metrics(self, stamp_ns: int, present: np.ndarray, fields: np.ndarray,
+                        sigma: np.ndarray) -> None:
+        """Compute, publish and record the metrics of one decided step.
+
+        Args:
+            stamp_ns: Stamp of the poses and of the decision [ns].
+            present: Indices (M,) of the robots whose poses are in `fields`.
+            fields: Pose rows (M, 6) [x, y, qx, qy, qz, qw].
+            sigma: The switching string (N,) the controller applied.
+
+        """
         msg = SwarmMetrics()
-        msg.header.stamp = time_from_ns(pose_set.stamp_ns)
+        msg.header.stamp = time_from_ns(stamp_ns)
         msg.header.frame_id = 'world'
-        msg.num_robots = int(pose_set.present.size)
+        msg.num_robots = int(present.size)
         msg.strategy = self.strategy
-        msg.delta_star = float(delta_star(max(2, pose_set.present.size)))
-        if pose_set.present.size >= 2:
-            poses = poses_from_fields(pose_set.rows)
+        msg.delta_star = float(delta_star(max(2, present.size)))
+        if present.size >= 2:
+            poses = poses_from_fields(fields)
             m = compute_metrics(poses, self.params)
             msg.kappa, msg.delta, msg.delta_tilde = m.kappa, m.delta, m.delta_tilde
             msg.eta, msg.min_distance = m.eta, m.min_distance
             msg.collisions = int(m.collisions)
             law = decide(self.strategy, poses, self.params, target=self.target)
-            applied = sigma[pose_set.present] if sigma.size == self.num_robots else law.sigma
+            applied = sigma[present] if sigma.size == self.num_robots else law.sigma
             msg.v = float(law.v)
-            msg.v_dot = float(np.sum(np.where(applied, law.g, 0.0)))
+            # sum(sigma_i g_i); NaN for sa, whose g is NaN (no Lyapunov function).
+            msg.v_dot = float(np.sum(applied * law.g))
         else:
             for name in ('kappa', 'delta', 'delta_tilde', 'eta', 'v', 'v_dot', 'min_distance'):
                 setattr(msg, name, float('nan'))
         data = serialize_message(msg)
         self._metrics_pub.publish(data)
         if self.bag is not None:
-            self.bag.write(topics.METRICS_TOPIC, pose_set.stamp_ns, data)
+            self.bag.write(topics.METRICS_TOPIC, stamp_ns, data)
         self.metrics_count += 1
         self.last_metrics = msg
-        self.written_stamp_ns = pose_set.stamp_ns
+        self.written_stamp_ns = stamp_ns
         stop = self._values['stop_after']
         period_ns = int(round(self.params.T * 1e9))
-        if stop > 0 and pose_set.stamp_ns >= int(round(stop / self.params.T)) * period_ns:
+        if stop > 0 and stamp_ns >= int(round(stop / self.params.T)) * period_ns:
             self.done = True
 
     def close(self) -> None:
@@ -256,7 +285,7 @@ def main(args=None) -> int:
     signal.signal(signal.SIGTERM, on_signal)
     try:
         node = MetricsNode()
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
         while rclpy.ok() and not node.done and not stop['now']:
             executor.spin_once(timeout_sec=0.1)

@@ -21,4 +21,5 @@ simulator_node:
     timing_mode: lockstep
     duration: 40.0      # simulated seconds, then the node exits [s]
     min_subscribers: 2  # controller and recorder on every pose topic before step 0
+    start_delay: 0.25   # after discovery matched, before step 0 [s]
     resend_period: 0.5  # [s]

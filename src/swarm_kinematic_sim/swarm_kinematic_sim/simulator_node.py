@@ -36,7 +36,7 @@ from rcl_interfaces.msg import ParameterType
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Bool, String
@@ -44,6 +44,7 @@ from swarm_interfaces.msg import SwitchingString
 
 from swarm_kinematic_sim import topics
 from swarm_kinematic_sim.dynamics import step
+from swarm_kinematic_sim.executors import make_executor
 from swarm_kinematic_sim.initial import random_poses
 from swarm_kinematic_sim.messages import ns_from_time, pose_messages, time_from_ns
 from swarm_kinematic_sim.params import SwarmClfError, validate_poses
@@ -73,6 +74,8 @@ NODE_SPECS = {
                      0.0, 1e7),
     'min_subscribers': Spec(1, 'Lockstep: subscribers each pose topic needs before step 0 '
                             '(e.g. 2 for controller and recorder)', 0, 100),
+    'start_delay': Spec(0.25, 'Lockstep: wall time between the graph being matched and step 0, '
+                        'so that the remote side of discovery settles too [s]', 0.0, 60.0),
     'resend_period': Spec(0.5, 'Lockstep: wall time after which an unanswered step is '
                           'published again [s]', 0.01, 60.0),
 }
@@ -121,6 +124,7 @@ class SimulatorNode(Node):
         self._info_pub.publish(String(data=json.dumps(self.info())))
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._last_publish = None
+        self._ready_since = None
         if self.lockstep:
             self._timer = self.create_timer(min(0.05, v['resend_period'] / 2), self._watchdog,
                                             clock=steady)
@@ -202,8 +206,11 @@ class SimulatorNode(Node):
         if self.done:
             return
         if self._last_publish is None:
-            needed = self._values['min_subscribers']
-            if all(p.get_subscription_count() >= needed for p in self._pose_pubs):
+            if not self._graph_ready():
+                return
+            if self._ready_since is None:
+                self._ready_since = time.monotonic()
+            if time.monotonic() - self._ready_since >= self._values['start_delay']:
                 self._publish_step()
             return
         if time.monotonic() - self._last_publish > self._values['resend_period']:
@@ -212,6 +219,16 @@ class SimulatorNode(Node):
                 f'step {self.k}: no mode bit yet from robots {missing}; publishing again',
                 throttle_duration_sec=5.0)
             self._publish_step()
+
+    def _graph_ready(self) -> bool:
+        """Lockstep start: the pose readers and the controller's writers are matched."""
+        needed = self._values['min_subscribers']
+        if not all(p.get_subscription_count() >= needed for p in self._pose_pubs):
+            return False
+        if needed == 0:
+            return True
+        return (all(sub.get_publisher_count() >= 1 for sub in self._subs)
+                and self._string_sub.get_publisher_count() >= 1)
 
     def _realtime_tick(self) -> None:
         if self.final_step is not None and self.k >= self.final_step:
@@ -237,7 +254,7 @@ def main(args=None) -> int:
     node = None
     try:
         node = SimulatorNode()
-        executor = SingleThreadedExecutor()
+        executor = make_executor()
         executor.add_node(node)
         while rclpy.ok() and not node.done:
             executor.spin_once(timeout_sec=0.1)
