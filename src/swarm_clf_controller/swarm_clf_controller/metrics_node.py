@@ -16,8 +16,8 @@
 
 At every step the controller decided (its switching string, and the poses of that stamp
 of every robot it did not list as stale) it computes kappa, delta, delta~, eta (against
-delta*(N)), V, V-dot under the applied string, the minimum distance and the collision count, and publishes them on
-``/swarm/metrics``. It records every pose, mode bit, switching string, metrics message
+delta*(N)), V, V-dot under the applied string, the minimum distance and the collision
+count, and publishes them on ``/swarm/metrics``. It records every pose, mode bit, switching string, metrics message
 and the simulator's description to a rosbag2 bag in MCAP storage under
 ``<bag_dir>/<run_name>/``, taking raw CDR from raw subscriptions and writing it with
 rosbags. Each message is stored at its header stamp (messages without a header: at the
@@ -190,7 +190,7 @@ class MetricsNode(Node):
             return
         string = entry[0]
         rows = self._rows.get(stamp_ns, {})
-        stale = set(int(i) for i in string.stale)
+        stale = {int(i) for i in string.stale}
         wanted = [i for i in range(self.num_robots) if i not in stale]
         if not force and not all(i in rows for i in wanted):
             return
