@@ -17,12 +17,12 @@
 At every step the controller decided (its switching string, and the poses of that stamp
 of every robot it did not list as stale) it computes kappa, delta, delta~, eta (against
 delta*(N)), V, V-dot under the applied string, the minimum distance and the collision
-count, and publishes them on ``/swarm/metrics``. It records every pose, mode bit, switching string, metrics message
-and the simulator's description to a rosbag2 bag in MCAP storage under
-``<bag_dir>/<run_name>/``, taking raw CDR from raw subscriptions and writing it with
-rosbags. Each message is stored at its header stamp (messages without a header: at the
-newest stamp seen), so a lockstep bag's timing is exactly the simulated time.
-SIGINT or SIGTERM close the bag cleanly (with its metadata.yaml).
+count, and publishes them on ``/swarm/metrics``. It records every pose, mode bit,
+switching string, metrics message and the simulator's description to a rosbag2 bag in
+MCAP storage under ``<bag_dir>/<run_name>/``, taking raw CDR from raw subscriptions and
+writing it with rosbags. Each message is stored at its header stamp (messages without a
+header: at the newest stamp seen), so a lockstep bag's timing is exactly the simulated
+time. SIGINT or SIGTERM close the bag cleanly (with its metadata.yaml).
 """
 
 from __future__ import annotations
