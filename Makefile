@@ -19,7 +19,7 @@ STRATEGY ?= clf_ca
 SEED ?= 1
 RUN ?= demo
 
-.PHONY: all venv build demo test lint clean
+.PHONY: all venv build demo table2 test clean distclean
 all: build
 
 ifeq ($(ROS_DISTRO),jazzy)
@@ -48,6 +48,10 @@ build: $(STAMPS)/build
 demo: $(STAMPS)/build
 	$(ENV); python scripts/run_demo.py --num-robots $(N) --duration $(DURATION) \
 	  --strategy $(STRATEGY) --seed $(SEED) --run-name $(RUN)
+
+# The paper's Table 2 and Fig. 3-5: 2 x 100 runs of 40 s through the lockstep graph.
+table2: $(STAMPS)/build
+	$(ENV); python scripts/table2.py
 
 # Each package's tests run from the package folder (the ament linters check the current
 # directory, as under `colcon test`), then the tests that span packages. pytest exits 5

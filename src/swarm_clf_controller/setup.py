@@ -39,6 +39,7 @@ setup(
         'console_scripts': [
             'controller_node = swarm_clf_controller.controller_node:main',
             'metrics_node = swarm_clf_controller.metrics_node:main',
+            'swarm_experiment = swarm_clf_controller.experiment:main',
             'swarm_analyze = swarm_clf_controller.analyze_cli:main',
             'replay_node = swarm_clf_controller.replay_node:main',
         ],

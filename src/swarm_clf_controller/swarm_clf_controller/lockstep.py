@@ -57,7 +57,9 @@ def run_graph(*, num_robots: int = 6, duration: float = 40.0, strategy: str = 'c
               target: tuple[float, float] | None = None, record: bool = True,
               bag_dir: str = 'bags', run_name: str = 'run',
               progress: Callable[[int, int], None] | None = None,
-              wall_timeout: float = 600.0) -> GraphRun:
+              wall_timeout: float = 600.0, domain_id: int | None = None,
+              log_level: str = 'info',
+              arena: tuple[float, float] = (3.2, 2.0)) -> GraphRun:
     """Run simulator, controller and metrics nodes in lockstep until `duration`.
 
     Args:
@@ -73,6 +75,10 @@ def run_graph(*, num_robots: int = 6, duration: float = 40.0, strategy: str = 'c
         run_name: Name of this run's bag folder.
         progress: Called as progress(step, total_steps) once per step.
         wall_timeout: Give up (RuntimeError) after this many wall seconds.
+        domain_id: ROS domain of this run (default: ROS_DOMAIN_ID); parallel runs on one
+            machine need one each, or their topics would mix.
+        arena: Width and height of the initial-position rectangle [m].
+        log_level: ROS log level of the three nodes (e.g. 'warn' for batch runs).
 
     Returns:
         A GraphRun with the bag path and the metrics message of the final step.
@@ -84,11 +90,13 @@ def run_graph(*, num_robots: int = 6, duration: float = 40.0, strategy: str = 'c
     if target is not None:
         strat.update(target_x=float(target[0]), target_y=float(target[1]))
     sim_values = dict(common, seed=seed, timing_mode='lockstep', duration=duration,
-                      min_subscribers=2, start_delay=0.0)
+                      min_subscribers=2, start_delay=0.0, arena_width=float(arena[0]),
+                      arena_height=float(arena[1]))
     if initial_poses is not None:
         sim_values['initial_poses'] = [float(v) for v in np.ravel(initial_poses)]
     context = Context()
-    rclpy.init(context=context)
+    rclpy.init(context=context, domain_id=domain_id,
+               args=['--ros-args', '--log-level', log_level])
     nodes = []
     start = time.perf_counter()
     try:

@@ -165,6 +165,10 @@ def eta(delta_tilde: float | np.ndarray, delta_star: float) -> float | np.ndarra
     return out.item() if out.ndim == 0 else out
 
 
+#: Largest N for which kappa uses the dense transitive closure instead of a sparse graph.
+CLOSURE_MAX_N = 64
+
+
 def close_pairs(positions: np.ndarray, radius: float) -> tuple[np.ndarray, np.ndarray]:
     """All pairs i < j of one run whose centres are closer than `radius` (strictly).
 
@@ -205,6 +209,14 @@ def kappa(poses: np.ndarray, r: float) -> float | np.ndarray:
     r = _check_length('r', r)
     p, batch = _positions(poses)
     nb, n = p.shape[:2]
+    if n <= CLOSURE_MAX_N:
+        # Small swarms: transitive closure of the adjacency by repeated boolean squaring
+        # (log2 N matrix products), several times faster than building a sparse graph.
+        diff = p[:, :, None, :] - p[:, None, :, :]
+        reach = (np.hypot(diff[..., 0], diff[..., 1]) < 4.0 * r).astype(np.float64)
+        for _ in range(max(1, int(np.ceil(np.log2(n))))):
+            reach = np.minimum(reach @ reach, 1.0)
+        return _out(reach.sum(axis=-1).max(axis=-1) / n, batch)
     if n <= DENSE_MAX_N:
         # All runs at once: node b * n + i of one graph is robot i of run b.
         iu, ju = np.triu_indices(n, 1)

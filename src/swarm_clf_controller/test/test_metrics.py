@@ -113,3 +113,17 @@ def test_invalid_inputs():
         mt.kappa(np.zeros((3, 3)), 0.0)
     with pytest.raises(SwarmClfError, match='finite'):
         mt.min_pair_distance(np.array([[0.0, np.nan, 0.0], [1.0, 0.0, 0.0]]))
+
+
+@pytest.mark.parametrize('n', [2, 6, 17, 64])
+def test_kappa_closure_path_equals_sparse_graph_path(n, monkeypatch):
+    rng = np.random.default_rng(n)
+    # Spread chosen so that clusters of every size occur.
+    half = (n + 4) * R
+    poses = np.concatenate([rng.uniform(-half, half, (20, n, 2)),
+                            rng.uniform(-np.pi, np.pi, (20, n, 1))], axis=-1)
+    fast = mt.kappa(poses, R)
+    monkeypatch.setattr(mt, 'CLOSURE_MAX_N', 0)
+    sparse = mt.kappa(poses, R)
+    assert np.array_equal(fast, sparse)
+    assert len(np.unique(fast)) >= 2  # more than one cluster size occurs
