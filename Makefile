@@ -56,11 +56,14 @@ table2: $(STAMPS)/build
 # Each package's tests run from the package folder (the ament linters check the current
 # directory, as under `colcon test`), then the tests that span packages. pytest exits 5
 # when it collects nothing, which fails the target.
+# ROS_DOMAIN_ID: one of this test run's own (from the shell's PID) unless the caller set one.
 test: $(STAMPS)/build
-	$(ENV); for pkg in swarm_kinematic_sim swarm_clf_controller; do \
+	$(ENV); export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( $$$$ % 50 + 1 ))}; \
+	for pkg in swarm_kinematic_sim swarm_clf_controller; do \
 	  (cd src/$$pkg && python -m pytest -p no:cacheprovider -q test) || exit $$?; \
 	done
-	$(ENV); python -m pytest -p no:cacheprovider -q test
+	$(ENV); export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( $$$$ % 50 + 1 ))}; \
+	python -m pytest -p no:cacheprovider -q test
 
 clean:
 	rm -rf build install log $(STAMPS) .ros .pytest_cache
