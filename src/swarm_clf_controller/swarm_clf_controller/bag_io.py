@@ -56,8 +56,8 @@ up to the cut, and says so in ``RunData.warnings``.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
-import math
 from pathlib import Path
 import re
 import struct
@@ -68,7 +68,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.geometry import quaternion_to_yaw
+from swarm_kinematic_sim.geometry import pose_error, quaternion_to_yaw
 from swarm_kinematic_sim.params import SwarmClfError
 import yaml
 
@@ -175,6 +175,12 @@ def make_typestore() -> Any:
     return store
 
 
+@functools.lru_cache(maxsize=1)
+def _writer_typestore() -> Any:
+    """Return the typestore writers share (parsing the .msg files costs 0.1 s a run)."""
+    return make_typestore()
+
+
 def encode_run_info(run_info: Mapping[str, Any]) -> str:
     """Return the run description as compact, valid JSON.
 
@@ -219,7 +225,7 @@ class BagWriter:
             path: Bag directory to create; it must not exist (parents are created).
             run_info: Run description, JSON-serialisable (see the module docstring).
             typestore: rosbags Typestore knowing every type to record; default
-                `make_typestore()`.
+                a shared `make_typestore()`.
             start_time_ns: Log time of the run_info message. None: the log time of the
                 first message written (or 0 if none is).
             chunk_bytes: Write the pending chunk out once it holds this many bytes (>= 1).
@@ -244,7 +250,7 @@ class BagWriter:
                 f'invalid start_time_ns={start_time_ns!r}: allowed None or integer >= 0')
         if self._path.exists():
             raise BagError(f'{self._path}: exists already; a bag is never overwritten')
-        self._typestore = make_typestore() if typestore is None else typestore
+        self._typestore = _writer_typestore() if typestore is None else typestore
         self._chunk_bytes = chunk_bytes
         self._chunk_period_ns = chunk_period_ns
         self._connections: dict[str, Any] = {}
@@ -773,18 +779,6 @@ def decode_pose_cdr(data: bytes) -> tuple[int, tuple[float, ...]] | None:
     return sec * 1_000_000_000 + nanosec, _POSE_VALUES.unpack_from(data, 4 + rel)
 
 
-#: Same rule as swarm_kinematic_sim.messages.pose_fields (what the nodes accept).
-QUATERNION_NORM_TOLERANCE = 1e-3
-
-
-def _valid_pose(*values: float) -> bool:
-    if not all(math.isfinite(v) for v in values):
-        return False
-    qx, qy, qz, qw = values[3:]
-    norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
-    return abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE
-
-
 def _stamp_ns(header: Any) -> int:
     return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
 
@@ -939,7 +933,7 @@ def _poses(msgs_by_robot: dict[int, list[RawMessage]], n: int, deser: Callable,
                 p, q = msg.pose.position, msg.pose.orientation
                 decoded = (_stamp_ns(msg.header), (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
             stamp, (x, y, z, qx, qy, qz, qw) = decoded
-            if not _valid_pose(x, y, z, qx, qy, qz, qw):
+            if pose_error(x, y, z, qx, qy, qz, qw) is not None:
                 invalid += 1
                 continue
             row = per_stamp.get(stamp)

@@ -42,15 +42,15 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Bool, String
-from swarm_clf_controller.bag_io import BagWriter
+from swarm_clf_controller.bag_io import BagWriter, decode_pose_cdr
 from swarm_clf_controller.metrics import compute_metrics
 from swarm_clf_controller.packing import delta_star
 from swarm_clf_controller.strategies import decide, STRATEGIES
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_kinematic_sim import topics
 from swarm_kinematic_sim.executors import make_executor
-from swarm_kinematic_sim.messages import (ns_from_time, pose_fields, poses_from_fields,
-                                          time_from_ns)
+from swarm_kinematic_sim.geometry import pose_error
+from swarm_kinematic_sim.messages import ns_from_time, poses_from_fields, time_from_ns
 from swarm_kinematic_sim.params import SwarmClfError, validate_target
 from swarm_kinematic_sim.qos import DATA_QOS, INFO_QOS
 from swarm_kinematic_sim.ros_params import (declare, help_text, install_guard, Spec,
@@ -139,7 +139,12 @@ class MetricsNode(Node):
         self.params, self.strategy, self.target = params, candidate['strategy'], target
 
     def _raw(self, topic: str, msgtype: str, handler, qos=DATA_QOS) -> None:
-        """Subscribe raw to `topic`, record every message, then hand it to `handler`."""
+        """Subscribe raw to `topic`, record every message, then hand it to `handler`.
+
+        `handler(data)` decodes what it needs and returns the message's stamp [ns] (or
+        None when it has none); a message without a stamp is stored at the newest stamp
+        seen. Whatever arrives is recorded, even if it cannot be decoded.
+        """
         if self.bag is not None:
             self.bag.add_topic(topic, msgtype)
         msg_class = {topics.POSE_TYPE: PoseStamped, topics.MODE_TYPE: Bool,
@@ -147,41 +152,47 @@ class MetricsNode(Node):
                      topics.SWITCHING_STRING_TYPE: SwitchingString}[msgtype]
 
         def callback(data: bytes) -> None:
-            msg = None
+            stamp = None
             if handler is not None:
                 try:
-                    msg = deserialize_message(data, msg_class)
+                    stamp = handler(data)
                 except Exception as exc:  # noqa: BLE001 - a foreign payload must not kill us
                     self.get_logger().warn(f'undecodable message on {topic}: {exc!r}',
                                            throttle_duration_sec=2.0)
-            stamp = self.last_stamp_ns
-            if msg is not None and hasattr(msg, 'header'):
-                stamp = max(0, ns_from_time(msg.header.stamp))
+            if stamp is None:
+                stamp = self.last_stamp_ns
+            else:
+                stamp = max(0, stamp)
                 self.last_stamp_ns = max(self.last_stamp_ns, stamp)
             if self.bag is not None:
                 self.bag.write(topic, stamp, bytes(data))
-            if msg is not None:
-                handler(msg)
 
         self._subs.append(self.create_subscription(msg_class, topic, callback, qos, raw=True))
 
     def _on_pose(self, index: int):
-        def handler(msg: PoseStamped) -> None:
-            try:
-                stamp_ns, row = pose_fields(msg)
-            except ValueError:
-                return  # recorded as received; the controller warns about it
-            if stamp_ns <= self.written_stamp_ns:
-                return  # a resent or late pose of a step already done
-            self._rows.setdefault(stamp_ns, {})[index] = row
-            self._try_publish(stamp_ns)
+        def handler(data: bytes) -> int:
+            decoded = decode_pose_cdr(data)  # fast path: plain little-endian CDR
+            if decoded is None:
+                msg = deserialize_message(data, PoseStamped)
+                p, q = msg.pose.position, msg.pose.orientation
+                decoded = ns_from_time(msg.header.stamp), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+            stamp_ns, values = decoded
+            if pose_error(*values) is not None:
+                return stamp_ns  # recorded as received; the controller warns about it
+            if stamp_ns > self.written_stamp_ns:  # else: resent or late, step done
+                x, y, _z, qx, qy, qz, qw = values
+                self._rows.setdefault(stamp_ns, {})[index] = np.array([x, y, qx, qy, qz, qw])
+                self._try_publish(stamp_ns)
+            return stamp_ns
         return handler
 
-    def _on_string(self, msg: SwitchingString) -> None:
+    def _on_string(self, data: bytes) -> int:
+        msg = deserialize_message(data, SwitchingString)
         stamp = ns_from_time(msg.header.stamp)
         if stamp > self.written_stamp_ns:
             self._strings[stamp] = (msg, time.monotonic())
             self._try_publish(stamp)
+        return stamp
 
     def _try_publish(self, stamp_ns: int, *, force: bool = False) -> None:
         """Publish the metrics of `stamp_ns` once its decision and poses are in."""

@@ -22,9 +22,12 @@ use these two functions (and no other formula) for the conversion.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-__all__ = ['quaternion_to_yaw', 'transmit_poses', 'wrap_angle', 'yaw_to_quaternion']
+__all__ = ['QUATERNION_NORM_TOLERANCE', 'pose_error', 'quaternion_to_yaw', 'transmit_poses',
+           'wrap_angle', 'yaw_to_quaternion']
 
 
 def yaw_to_quaternion(theta: np.ndarray | float) -> tuple[np.ndarray, np.ndarray,
@@ -93,3 +96,24 @@ def wrap_angle(theta: np.ndarray | float) -> np.ndarray:
     """
     theta = np.asarray(theta, dtype=np.float64)
     return (theta + np.pi) % (2.0 * np.pi) - np.pi
+
+
+#: A quaternion whose norm differs from 1 by more than this is a malformed pose.
+QUATERNION_NORM_TOLERANCE = 1e-3
+
+
+def pose_error(x: float, y: float, z: float, qx: float, qy: float, qz: float,
+               qw: float) -> str | None:
+    """Say what is wrong with the fields of one received pose, or return None.
+
+    The one rule the controller, the metrics node and the bag reader apply: every field
+    finite, and a unit quaternion (within `QUATERNION_NORM_TOLERANCE`).
+    """
+    values = (x, y, z, qx, qy, qz, qw)
+    if not all(math.isfinite(v) for v in values):
+        return f'non-finite pose field in (x, y, z, qx, qy, qz, qw) = {values}'
+    norm = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+    if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
+        return (f'quaternion norm {norm:.6g} is not 1 '
+                f'(allowed: 1 +- {QUATERNION_NORM_TOLERANCE})')
+    return None

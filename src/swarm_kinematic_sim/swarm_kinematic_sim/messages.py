@@ -16,16 +16,11 @@
 
 from __future__ import annotations
 
-import math
-
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 
-from swarm_kinematic_sim.geometry import quaternion_to_yaw, yaw_to_quaternion
-
-#: A quaternion whose norm differs from 1 by more than this is rejected as malformed.
-QUATERNION_NORM_TOLERANCE = 1e-3
+from swarm_kinematic_sim.geometry import pose_error, quaternion_to_yaw, yaw_to_quaternion
 
 
 def time_from_ns(t_ns: int) -> Time:
@@ -67,13 +62,9 @@ def pose_fields(msg: PoseStamped) -> tuple[int, np.ndarray]:
     graph sees the poses bit for bit as a core rollout does.
     """
     p, q = msg.pose.position, msg.pose.orientation
-    values = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
-    if not all(math.isfinite(v) for v in values):
-        raise ValueError(f'non-finite pose field in (x, y, z, qx, qy, qz, qw) = {values}')
-    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
-    if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
-        raise ValueError(
-            f'quaternion norm {norm:.6g} is not 1 (allowed: 1 +- {QUATERNION_NORM_TOLERANCE})')
+    error = pose_error(p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+    if error is not None:
+        raise ValueError(error)
     return ns_from_time(msg.header.stamp), np.array([p.x, p.y, q.x, q.y, q.z, q.w])
 
 
