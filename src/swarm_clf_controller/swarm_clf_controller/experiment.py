@@ -49,8 +49,10 @@ def _one_run(kwargs: dict) -> tuple[str, int, float, dict]:
     from swarm_clf_controller.lockstep import run_graph
     result = run_graph(domain_id=_WORKER_DOMAIN[0] if _WORKER_DOMAIN else None, **kwargs)
     m = result.final_metrics
-    final = {} if m is None else {'kappa': m.kappa, 'delta': m.delta,
-                                   'delta_tilde': m.delta_tilde, 'collisions': m.collisions}
+    final = {}
+    if m is not None:
+        final = {'kappa': m.kappa, 'delta': m.delta, 'delta_tilde': m.delta_tilde,
+                 'collisions': m.collisions}
     return result.bag_path, result.steps, result.wall_time, final
 
 
@@ -81,9 +83,9 @@ def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', num_robots
         shutil.rmtree(folder)
     folder.mkdir(parents=True)
     width = len(str(runs - 1))
-    jobs = [dict(num_robots=num_robots, duration=duration, strategy=strategy, seed=seed + k,
-                 params=params, record=True, bag_dir=str(folder),
-                 run_name=f'run_{k:0{width}d}', arena=arena, log_level='warn')
+    jobs = [{'num_robots': num_robots, 'duration': duration, 'strategy': strategy,
+             'seed': seed + k, 'params': params, 'record': True, 'bag_dir': str(folder),
+             'run_name': f'run_{k:0{width}d}', 'arena': arena, 'log_level': 'warn'}
             for k in range(runs)]
     workers = min(workers, runs)
     ctx = multiprocessing.get_context('spawn')
