@@ -1,0 +1,63 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The experiment runner: parallel runs through the graph, isolated, one bag each."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from swarm_clf_controller.bag_io import read_run
+from swarm_clf_controller.experiment import main, run_experiment
+from swarm_clf_controller.rollout import rollout
+from swarm_kinematic_sim.geometry import transmit_poses
+from swarm_kinematic_sim.initial import random_poses
+from swarm_kinematic_sim.params import SwarmClfError, SwarmParams
+
+DURATION = 3.0
+STEPS = int(round(DURATION / 0.033))
+
+
+def test_parallel_runs_are_isolated_and_each_is_its_seeds_trajectory(tmp_path):
+    paths = run_experiment(name='exp', runs=4, strategy='sa', duration=DURATION, seed=5,
+                           bag_dir=str(tmp_path), workers=2, domain_base=70,
+                           progress=False)
+    assert [p.rsplit('/', 1)[1] for p in paths] == ['run_0', 'run_1', 'run_2', 'run_3']
+    params = SwarmParams()
+    for k, path in enumerate(paths):
+        run = read_run(path)
+        assert run.complete and run.seed == 5 + k
+        core = rollout(random_poses(6, seed=5 + k, params=params), params, 'sa', STEPS,
+                       observe=transmit_poses)
+        # Two workers ran at once: had their topics mixed, the bits would differ.
+        assert np.array_equal(run.switching.modes[:STEPS], core.modes)
+
+
+def test_existing_experiment_is_not_overwritten_by_accident(tmp_path, capsys):
+    (tmp_path / 'exp').mkdir()
+    with pytest.raises(SwarmClfError, match='already exists'):
+        run_experiment(name='exp', runs=1, bag_dir=str(tmp_path), progress=False)
+    code = main(['--name', 'exp', '--runs', '1', '--bag-dir', str(tmp_path)])
+    assert code == 2
+    assert 'already exists' in capsys.readouterr().err
+
+
+def test_bad_options_name_what_is_wrong(tmp_path):
+    with pytest.raises(SwarmClfError, match='runs=0'):
+        run_experiment(name='x', runs=0, bag_dir=str(tmp_path), progress=False)
+    with pytest.raises(SwarmClfError, match="strategy='bogus'"):
+        run_experiment(name='x', runs=1, strategy='bogus', bag_dir=str(tmp_path),
+                       progress=False)
+    with pytest.raises(SystemExit):
+        main(['--name', 'x', '--arena', '3.2by2'])
