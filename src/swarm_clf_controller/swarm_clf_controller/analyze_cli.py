@@ -44,7 +44,7 @@ recorded /swarm/metrics (relative tolerance 1e-9); mismatches are reported.
 Printed: the summary per strategy and N: mean/min/max/std of the final delta, delta~,
 eta and kappa, the time to kappa = 1, the minimum distance and the collision count.
 Written with --out DIR: DIR/summary.csv (one row per strategy and N), DIR/runs.csv
-(one row per run), DIR/summary.json (both), DIR/timeseries_<run>.csv (the chosen run's
+(one row per run), DIR/summary.json (both), DIR/timeseries_<strategy>_n<N>_<run>.csv (the chosen run's
 kappa, delta, delta~, eta, V, V-dot and Sigma over time) and, with --figures, the
 paper's Fig. 3-5 per strategy and N as PNG:
 fig3_final_configuration_<strategy>_n<N>.png, fig4_vdot_sigma_<strategy>_n<N>.png,
@@ -215,7 +215,7 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         suffix = f'{strategy or "unknown"}_n{n}'
         ts_target = args.timeseries if len(groups) == 1 and args.timeseries else None
         if ts_target is None and out_dir is not None:
-            ts_target = out_dir / f'timeseries_{runs[pick].path.name}.csv'
+            ts_target = out_dir / f'timeseries_{suffix}_{runs[pick].path.name}.csv'
         if ts_target is not None:
             written.append(analysis.write_timeseries_csv(series[pick], ts_target))
         if args.figures:

@@ -76,7 +76,7 @@ def test_directory_with_good_and_bad_bags(experiment, capsys):
     assert any('run_4' in e and 'empty directory' in e for e in errors)
     assert any('run_5' in e and 'not a swarm_clf bag' in e for e in errors)
     names = {p.name for p in out_dir.iterdir()}
-    assert {'summary.csv', 'runs.csv', 'summary.json', 'timeseries_run_2.csv',
+    assert {'summary.csv', 'runs.csv', 'summary.json', 'timeseries_clf_ca_n3_run_2.csv',
             'fig3_final_configuration_clf_ca_n3.png', 'fig4_vdot_sigma_clf_ca_n3.png',
             'fig5_metrics_clf_ca_n3.png'} <= names
     for name in names:
@@ -103,10 +103,10 @@ def test_single_bag_and_explicit_outputs(experiment, tmp_path, capsys):
 def test_run_index_picks_the_chosen_run(experiment, tmp_path, capsys):
     root, _ = experiment
     status, _, err = _run(capsys, root, '--out', tmp_path / 'o', '--run-index', 3)
-    assert status == 0 and (tmp_path / 'o' / 'timeseries_run_3.csv').is_file()
+    assert status == 0 and (tmp_path / 'o' / 'timeseries_clf_ca_n3_run_3.csv').is_file()
     status, _, err = _run(capsys, root, '--out', tmp_path / 'p', '--run-index', 9)
     assert status == 0 and '--run-index 9 is outside 1..3' in err
-    assert (tmp_path / 'p' / 'timeseries_run_2.csv').is_file()
+    assert (tmp_path / 'p' / 'timeseries_clf_ca_n3_run_2.csv').is_file()
 
 
 @pytest.mark.parametrize('make', ['missing', 'empty', 'foreign', 'junk'])
