@@ -44,8 +44,9 @@ recorded /swarm/metrics (relative tolerance 1e-9); mismatches are reported.
 Printed: the summary per strategy and N: mean/min/max/std of the final delta, delta~,
 eta and kappa, the time to kappa = 1, the minimum distance and the collision count.
 Written with --out DIR: DIR/summary.csv (one row per strategy and N), DIR/runs.csv
-(one row per run), DIR/summary.json (both), DIR/timeseries_<strategy>_n<N>_<run>.csv (the chosen run's
-kappa, delta, delta~, eta, V, V-dot and Sigma over time) and, with --figures, the
+(one row per run), DIR/summary.json (both), DIR/timeseries_<strategy>_n<N>_<run>.csv
+(the chosen run's kappa, delta, delta~, eta, V, V-dot and Sigma over time) and, with
+--figures, the
 paper's Fig. 3-5 per strategy and N as PNG:
 fig3_final_configuration_<strategy>_n<N>.png, fig4_vdot_sigma_<strategy>_n<N>.png,
 fig5_metrics_<strategy>_n<N>.png.
