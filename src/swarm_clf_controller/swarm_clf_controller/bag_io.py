@@ -374,6 +374,18 @@ class BagWriter:
         self._check_open()
         self._close_chunk()
 
+    def update_run_info(self, extra: Mapping[str, Any]) -> None:
+        """Merge `extra` into the run description that metadata.yaml gets at close.
+
+        The /swarm/run_info message, written with the first message, keeps what was known
+        then; a recorder adds what it learns later (e.g. the simulator's seed).
+        """
+        self._check_open()
+        info = json.loads(self._info_json)
+        info.update(extra)
+        self._info_json = encode_run_info(info)
+        self._writer.set_custom_data(CUSTOM_DATA_KEY, self._info_json)
+
     def close(self) -> None:
         """Write the last chunk, the MCAP summary and metadata.yaml; idempotent."""
         if self._closed:

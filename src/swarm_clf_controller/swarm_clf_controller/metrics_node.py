@@ -27,6 +27,7 @@ time. SIGINT or SIGTERM close the bag cleanly (with its metadata.yaml).
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import sys
@@ -114,7 +115,8 @@ class MetricsNode(Node):
             self._raw(topics.mode_topic(i, prefix), topics.MODE_TYPE, None)
         self._raw(topics.SWITCHING_STRING_TOPIC, topics.SWITCHING_STRING_TYPE,
                   self._on_string)
-        self._raw(topics.SIMULATOR_INFO_TOPIC, topics.SIMULATOR_INFO_TYPE, None, INFO_QOS)
+        self._raw(topics.SIMULATOR_INFO_TOPIC, topics.SIMULATOR_INFO_TYPE, self._on_info,
+                  INFO_QOS)
         self._timer = self.create_timer(min(0.05, v['pose_timeout'] / 2), self._expire,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
@@ -185,6 +187,13 @@ class MetricsNode(Node):
                 self._try_publish(stamp_ns)
             return stamp_ns
         return handler
+
+    def _on_info(self, data: bytes) -> None:
+        """Add the simulator's seed, duration and timing to the bag's metadata."""
+        info = json.loads(deserialize_message(data, String).data)
+        if self.bag is not None and isinstance(info, dict):
+            keep = ('seed', 'duration', 'timing', 'arena', 'explicit_initial_poses')
+            self.bag.update_run_info({k: info[k] for k in keep if k in info})
 
     def _on_string(self, data: bytes) -> int:
         msg = deserialize_message(data, SwitchingString)
