@@ -17,6 +17,8 @@
 from __future__ import annotations
 
 from collections import Counter
+import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -26,6 +28,7 @@ from swarm_clf_controller.rollout import rollout
 from swarm_kinematic_sim.geometry import transmit_poses
 from swarm_kinematic_sim.initial import random_poses
 from swarm_kinematic_sim.params import SwarmParams
+import yaml
 
 N = 6
 DURATION = 40.0
@@ -64,6 +67,11 @@ def test_bag_holds_exactly_what_was_published(paper_run):
     assert counts['/swarm/simulator_info'] == 1
     assert run.poses.shape == (STEPS + 1, N, 3)
     assert result.decisions == STEPS + 1
+    # The bag's metadata.yaml alone says how to reproduce the run.
+    meta = yaml.safe_load((Path(result.bag_path) / 'metadata.yaml').read_text())
+    info = json.loads(meta['rosbag2_bagfile_information']['custom_data']['swarm_clf.run'])
+    assert (info['seed'], info['strategy'], info['timing']) == (7, 'clf_ca', 'lockstep')
+    assert info['parameters'] == SwarmParams().to_dict()
 
 
 def test_graph_reproduces_the_core_trajectory_bit_for_bit(paper_run):
