@@ -19,9 +19,11 @@ from __future__ import annotations
 from pathlib import Path
 import signal
 import subprocess
+import time
 
 from ament_index_python.packages import get_package_prefix, get_package_share_directory
 import numpy as np
+import pytest
 from swarm_clf_controller.bag_io import read_run
 from swarm_clf_controller.rollout import rollout
 from swarm_kinematic_sim.geometry import transmit_poses
@@ -69,3 +71,76 @@ def test_three_processes_aggregate_and_record(tmp_path):
                    observe=transmit_poses)
     assert np.array_equal(run.switching.modes[:steps], core.modes)
     assert np.array_equal(run.poses[:, :, :2], core.poses[:, :, :2])
+
+
+@pytest.mark.parametrize('pkg,exe,yaml', [
+    ('swarm_kinematic_sim', 'simulator_node', 'simulator.yaml'),
+    ('swarm_clf_controller', 'controller_node', 'controller.yaml'),
+    ('swarm_clf_controller', 'metrics_node', 'metrics.yaml'),
+])
+def test_a_bad_start_says_what_is_wrong_without_a_traceback(pkg, exe, yaml, tmp_path):
+    for extra, expected in ((['-p', 'r:=-1.0'], 'Parameter r out of range'),
+                            (['-p', 'd_min:=0.3'], 'invalid d_min=0.3: allowed'),
+                            (['--params-file', str(tmp_path / 'missing.yaml')],
+                             'cannot start ROS')):
+        cmd = executable(pkg, exe, yaml, bag_dir=str(tmp_path)) if exe == 'metrics_node' \
+            else executable(pkg, exe, yaml)
+        out = subprocess.run(cmd + extra, capture_output=True, text=True, timeout=60)
+        assert out.returncode == 2, out.stderr
+        assert expected in out.stderr and 'Traceback' not in out.stderr
+
+
+def _start_graph(tmp_path, name):
+    metrics = subprocess.Popen(executable(
+        'swarm_clf_controller', 'metrics_node', 'metrics.yaml', bag_dir=str(tmp_path),
+        run_name=name), stderr=subprocess.PIPE, text=True)
+    controller = subprocess.Popen(executable(
+        'swarm_clf_controller', 'controller_node', 'controller.yaml'))
+    simulator = subprocess.Popen(executable(
+        'swarm_kinematic_sim', 'simulator_node', 'simulator.yaml', duration=0.0))
+    return metrics, controller, simulator
+
+
+def _wait_for_steps(path: Path, timeout: float = 60.0) -> None:
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        # The writer flushes a chunk every 256 KiB of data.
+        if any(p.stat().st_size > 600_000 for p in path.glob('*.mcap')):
+            return
+        time.sleep(0.2)
+    raise AssertionError(f'{path} did not grow')
+
+
+@pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM])
+def test_recorder_closes_its_bag_cleanly_on_a_signal(tmp_path, signum):
+    metrics, controller, simulator = _start_graph(tmp_path, 'sig')
+    try:
+        _wait_for_steps(tmp_path / 'sig')
+        metrics.send_signal(signum)
+        assert metrics.wait(timeout=30) == 0
+    finally:
+        for proc in (simulator, controller, metrics):
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=30)
+    assert (tmp_path / 'sig' / 'metadata.yaml').is_file()
+    run = read_run(tmp_path / 'sig')
+    assert run.complete and not run.warnings and run.source == 'rosbag2'
+    assert len(run.metrics) > 50 and run.poses.shape[0] >= len(run.metrics)
+
+
+def test_a_killed_recorder_leaves_a_bag_readable_to_its_last_chunk(tmp_path):
+    metrics, controller, simulator = _start_graph(tmp_path, 'killed')
+    try:
+        _wait_for_steps(tmp_path / 'killed')
+        metrics.kill()
+        metrics.wait(timeout=30)
+    finally:
+        for proc in (simulator, controller):
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=30)
+    assert not (tmp_path / 'killed' / 'metadata.yaml').exists()
+    run = read_run(tmp_path / 'killed')
+    assert not run.complete and run.warnings
+    assert run.poses.shape[0] > 50 and len(run.metrics) > 50
+    assert run.seed == 1

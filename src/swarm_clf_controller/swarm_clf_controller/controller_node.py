@@ -30,22 +30,19 @@ import time
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from std_msgs.msg import Bool
 from swarm_clf_controller.pose_sets import Offer, PoseCollector
 from swarm_clf_controller.strategies import decide, STRATEGIES
 from swarm_interfaces.msg import SwitchingString
 from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.executors import make_executor
 from swarm_kinematic_sim.messages import pose_fields, poses_from_fields, time_from_ns
+from swarm_kinematic_sim.node_main import run_node
 from swarm_kinematic_sim.params import SwarmClfError, validate_target
 from swarm_kinematic_sim.qos import DATA_QOS
-from swarm_kinematic_sim.ros_params import (declare, help_text, install_guard, Spec,
-                                            swarm_param_specs, swarm_params_from, wants_help)
+from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
+                                            swarm_params_from)
 
 NODE_SPECS = {
     'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
@@ -199,32 +196,8 @@ class ControllerNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_clf_controller controller_node``."""
-    if wants_help(args):
-        specs = {**swarm_param_specs(), **NODE_SPECS}
-        print(help_text('swarm_clf_controller', 'controller_node', __doc__, specs))
-        return 0
-    try:
-        rclpy.init(args=args)
-    except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace
-        print(f'controller_node: cannot start ROS: {exc}', file=sys.stderr)
-        return 2
-    node = None
-    try:
-        node = ControllerNode()
-        executor = make_executor()
-        executor.add_node(node)
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (SwarmClfError, ValueError, ParameterException) as exc:
-        print(f'controller_node: {exc}', file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(ControllerNode, package='swarm_clf_controller', name='controller_node',
+                    doc=__doc__, specs={**swarm_param_specs(), **NODE_SPECS}, args=args)
 
 
 if __name__ == '__main__':

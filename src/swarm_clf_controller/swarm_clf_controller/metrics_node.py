@@ -29,19 +29,14 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import sys
 import time
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
-from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Bool, String
 from swarm_clf_controller.bag_io import BagWriter, decode_pose_cdr
 from swarm_clf_controller.metrics import compute_metrics
@@ -49,13 +44,13 @@ from swarm_clf_controller.packing import delta_star
 from swarm_clf_controller.strategies import decide, STRATEGIES
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.executors import make_executor
 from swarm_kinematic_sim.geometry import pose_error
 from swarm_kinematic_sim.messages import ns_from_time, poses_from_fields, time_from_ns
-from swarm_kinematic_sim.params import SwarmClfError, validate_target
+from swarm_kinematic_sim.node_main import run_node
+from swarm_kinematic_sim.params import validate_target
 from swarm_kinematic_sim.qos import DATA_QOS, INFO_QOS
-from swarm_kinematic_sim.ros_params import (declare, help_text, install_guard, Spec,
-                                            swarm_param_specs, swarm_params_from, wants_help)
+from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
+                                            swarm_params_from)
 
 NODE_SPECS = {
     'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
@@ -286,40 +281,8 @@ class MetricsNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_clf_controller metrics_node``."""
-    if wants_help(args):
-        specs = {**swarm_param_specs(), **NODE_SPECS}
-        print(help_text('swarm_clf_controller', 'metrics_node', __doc__, specs))
-        return 0
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace
-        print(f'metrics_node: cannot start ROS: {exc}', file=sys.stderr)
-        return 2
-    node = None
-    stop = {'now': False}
-
-    def on_signal(signum, _frame):
-        stop['now'] = True
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    try:
-        node = MetricsNode()
-        executor = make_executor()
-        executor.add_node(node)
-        while rclpy.ok() and not node.done and not stop['now']:
-            executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (SwarmClfError, ValueError, ParameterException) as exc:
-        print(f'metrics_node: {exc}', file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.close()
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(MetricsNode, package='swarm_clf_controller', name='metrics_node',
+                    doc=__doc__, specs={**swarm_param_specs(), **NODE_SPECS}, args=args)
 
 
 if __name__ == '__main__':

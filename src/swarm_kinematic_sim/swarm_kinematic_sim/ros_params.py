@@ -175,9 +175,14 @@ def help_text(package: str, node_name: str, doc: str, specs: dict[str, Spec]) ->
 
 
 def wants_help(argv: Sequence[str] | None) -> bool:
-    """Return True when the non-ROS command-line arguments ask for -h or --help."""
+    """Return True when the arguments before any ``--ros-args`` ask for -h or --help.
+
+    Only the raw words are looked at, so a bad ROS argument (e.g. a missing params file)
+    is left for rclpy.init to report.
+    """
     import sys
 
-    from rclpy.utilities import remove_ros_args
-    args = remove_ros_args(list(sys.argv if argv is None else argv))[1:]
+    args = list(sys.argv if argv is None else argv)[1:]
+    if '--ros-args' in args:
+        args = args[:args.index('--ros-args')]
     return '-h' in args or '--help' in args

@@ -33,10 +33,7 @@ import time
 from geometry_msgs.msg import PoseStamped
 import numpy as np
 from rcl_interfaces.msg import ParameterType
-import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Bool, String
@@ -44,13 +41,13 @@ from swarm_interfaces.msg import SwitchingString
 
 from swarm_kinematic_sim import topics
 from swarm_kinematic_sim.dynamics import step
-from swarm_kinematic_sim.executors import make_executor
 from swarm_kinematic_sim.initial import random_poses
 from swarm_kinematic_sim.messages import ns_from_time, pose_messages, time_from_ns
+from swarm_kinematic_sim.node_main import run_node
 from swarm_kinematic_sim.params import SwarmClfError, validate_poses
 from swarm_kinematic_sim.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
-from swarm_kinematic_sim.ros_params import (declare, help_text, install_guard, Spec,
-                                            swarm_param_specs, swarm_params_from, wants_help)
+from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
+                                            swarm_params_from)
 
 TIMING_MODES = ('lockstep', 'realtime')
 
@@ -190,10 +187,12 @@ class SimulatorNode(Node):
                 + f': t = {self.k * self.params.T:.2f} s')
 
     def _advance(self) -> None:
-        """Lockstep: every robot answered step k, so integrate and publish step k + 1."""
+        """Integrate step k with the latest bits and publish step k + 1 (or finish)."""
         if self.final_step is not None and self.k >= self.final_step:
             self.done = True
             self._timer.cancel()
+            self.get_logger().info(
+                f'finished after {self.k} steps ({self.k * self.params.T:.3f} s)')
             return
         self.poses = step(self.poses, self.modes, self.params)
         self.k += 1
@@ -231,46 +230,13 @@ class SimulatorNode(Node):
                 and self._string_sub.get_publisher_count() >= 1)
 
     def _realtime_tick(self) -> None:
-        if self.final_step is not None and self.k >= self.final_step:
-            self.done = True
-            self._timer.cancel()
-            return
-        self.poses = step(self.poses, self.modes, self.params)
-        self.k += 1
-        self._publish_step()
+        self._advance()
 
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_kinematic_sim simulator_node``."""
-    if wants_help(args):
-        specs = {**swarm_param_specs(), **NODE_SPECS}
-        print(help_text('swarm_kinematic_sim', 'simulator_node', __doc__, specs))
-        return 0
-    try:
-        rclpy.init(args=args)
-    except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace
-        print(f'simulator_node: cannot start ROS: {exc}', file=sys.stderr)
-        return 2
-    node = None
-    try:
-        node = SimulatorNode()
-        executor = make_executor()
-        executor.add_node(node)
-        while rclpy.ok() and not node.done:
-            executor.spin_once(timeout_sec=0.1)
-        if node.done:
-            node.get_logger().info(
-                f'finished after {node.k} steps ({node.k * node.params.T:.3f} s)')
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except (SwarmClfError, ValueError, ParameterException) as exc:
-        print(f'simulator_node: {exc}', file=sys.stderr)
-        return 2
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(SimulatorNode, package='swarm_kinematic_sim', name='simulator_node',
+                    doc=__doc__, specs={**swarm_param_specs(), **NODE_SPECS}, args=args)
 
 
 if __name__ == '__main__':
