@@ -3,7 +3,7 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data:
     swarm_clf.bag_format: '1'
-    swarm_clf.run: '{"delta_star":4.833333333333333,"num_robots":6,"parameters":{"T":0.033,"d_bar":0.1595,"d_iw":0.105,"d_min":0.1155,"integrator":"exact","r":0.055,"v_l0":0.2,"v_l1":-0.14,"v_r0":-0.2,"v_r1":-0.2},"recorder":"metrics_node","robot_prefix":"robot","strategy":"clf_ca","target":null}'
+    swarm_clf.run: '{"arena":[3.2,2.0],"delta_star":4.833333333333333,"duration":40.0,"explicit_initial_poses":false,"num_robots":6,"parameters":{"T":0.033,"d_bar":0.1595,"d_iw":0.105,"d_min":0.1155,"integrator":"exact","r":0.055,"v_l0":0.2,"v_l1":-0.14,"v_r0":-0.2,"v_r1":-0.2},"recorder":"metrics_node","robot_prefix":"robot","seed":1,"strategy":"clf_ca","target":null,"timing":"lockstep"}'
   duration:
     nanoseconds: 39996000000
   files:
