@@ -125,7 +125,9 @@ def test_recorder_closes_its_bag_cleanly_on_a_signal(tmp_path, signum):
             proc.wait(timeout=30)
     assert (tmp_path / 'sig' / 'metadata.yaml').is_file()
     run = read_run(tmp_path / 'sig')
-    assert run.complete and not run.warnings and run.source == 'rosbag2'
+    assert run.complete and run.source == 'rosbag2'
+    # Stopped mid-run: at most the last step's poses may be partly in.
+    assert all('1 of' in w and 'incomplete' in w for w in run.warnings)
     assert len(run.metrics) > 50 and run.poses.shape[0] >= len(run.metrics)
 
 

@@ -33,28 +33,21 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Bool
+from swarm_clf_controller.control_params import control_config, CONTROL_SPECS
 from swarm_clf_controller.pose_sets import Offer, PoseCollector
-from swarm_clf_controller.strategies import decide, STRATEGIES
+from swarm_clf_controller.strategies import decide
 from swarm_interfaces.msg import SwitchingString
 from swarm_kinematic_sim import topics
 from swarm_kinematic_sim.messages import pose_fields, poses_from_fields, time_from_ns
 from swarm_kinematic_sim.node_main import run_node
-from swarm_kinematic_sim.params import SwarmClfError, validate_target
+from swarm_kinematic_sim.params import SwarmClfError
 from swarm_kinematic_sim.qos import DATA_QOS
 from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            swarm_params_from)
+                                            SWARM_SPECS)
 
 NODE_SPECS = {
-    'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
-    'robot_prefix': Spec('robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)',
-                         read_only=True),
-    'strategy': Spec('clf_ca', 'Switching law: clf (eq. 8-13), clf_ca (collision avoidance, '
-                     'eq. 17-23), clf_track (clf_ca plus target tracking, eq. 24) or sa '
-                     '(Gauci et al. baseline)', choices=STRATEGIES),
-    'target_x': Spec(0.0, 'clf_track: x of the target point p_o [m]', -1e6, 1e6),
-    'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
-    'pose_timeout': Spec(0.2, 'Wall time to wait for the rest of a pose set after its first '
-                         'pose; robots still missing get mode 0 [s]', 0.001, 60.0),
+    **SWARM_SPECS,
+    **CONTROL_SPECS,
     'stats_period': Spec(10.0, 'Wall period of the decision-time log line [s]', 0.1, 3600.0),
 }
 
@@ -97,11 +90,7 @@ class ControllerNode(Node):
 
     def _apply(self, candidate: dict) -> None:
         """Validate and take a full set of parameter values (start-up or runtime)."""
-        params = swarm_params_from(candidate)
-        target = None
-        if candidate['strategy'] == 'clf_track':
-            target = validate_target((candidate['target_x'], candidate['target_y']))
-        self.params, self.strategy, self.target = params, candidate['strategy'], target
+        self.params, self.strategy, self.target = control_config(candidate)
 
     def _pose_callback(self, index: int):
         def callback(msg: PoseStamped) -> None:

@@ -39,40 +39,27 @@ from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Bool, String
 from swarm_clf_controller.bag_io import BagWriter, decode_pose_cdr
+from swarm_clf_controller.control_params import control_config, CONTROL_SPECS
 from swarm_clf_controller.metrics import compute_metrics
 from swarm_clf_controller.packing import delta_star
-from swarm_clf_controller.strategies import decide, STRATEGIES
+from swarm_clf_controller.strategies import decide
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_kinematic_sim import topics
 from swarm_kinematic_sim.geometry import pose_error
 from swarm_kinematic_sim.messages import ns_from_time, poses_from_fields, time_from_ns
 from swarm_kinematic_sim.node_main import run_node
-from swarm_kinematic_sim.params import validate_target
 from swarm_kinematic_sim.qos import DATA_QOS, INFO_QOS
 from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            swarm_params_from)
+                                            SWARM_SPECS)
 
 NODE_SPECS = {
-    'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
-    'robot_prefix': Spec('robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)',
-                         read_only=True),
-    'strategy': Spec('clf_ca', "Law whose V and V-dot are reported (the controller's)",
-                     choices=STRATEGIES),
-    'target_x': Spec(0.0, 'clf_track: x of the target point p_o [m]', -1e6, 1e6),
-    'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
-    'pose_timeout': Spec(0.2, 'Wall time to wait for the rest of a pose set [s]',
-                         0.001, 60.0),
+    **SWARM_SPECS,
+    **CONTROL_SPECS,
     'record': Spec(True, 'Record the run to a bag', read_only=True),
     'bag_dir': Spec('bags', 'Folder of the bags [path]', read_only=True),
     'run_name': Spec('', 'Name of the bag folder; empty: run_<date>_<time>', read_only=True),
     'stop_after': Spec(0.0, 'Close the bag and exit once metrics of this stamp are written '
                        '[s]; 0 = run until stopped', 0.0, 1e7),
-}
-
-RECORDED_TYPES = {
-    topics.SWITCHING_STRING_TOPIC: SwitchingString,
-    topics.METRICS_TOPIC: SwarmMetrics,
-    topics.SIMULATOR_INFO_TOPIC: String,
 }
 
 
@@ -129,11 +116,7 @@ class MetricsNode(Node):
         }
 
     def _apply(self, candidate: dict) -> None:
-        params = swarm_params_from(candidate)
-        target = None
-        if candidate['strategy'] == 'clf_track':
-            target = validate_target((candidate['target_x'], candidate['target_y']))
-        self.params, self.strategy, self.target = params, candidate['strategy'], target
+        self.params, self.strategy, self.target = control_config(candidate)
 
     def _raw(self, topic: str, msgtype: str, handler, qos=DATA_QOS) -> None:
         """Subscribe raw to `topic`, record every message, then hand it to `handler`.

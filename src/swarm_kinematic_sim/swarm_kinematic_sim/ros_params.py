@@ -54,6 +54,14 @@ class Spec:
     array_type: int | None = None
 
 
+#: Parameters every swarm node shares: the size of the swarm and its topic names.
+SWARM_SPECS = {
+    'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
+    'robot_prefix': Spec('robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)',
+                         read_only=True),
+}
+
+
 def descriptor(name: str, spec: Spec) -> ParameterDescriptor:
     """Return the ParameterDescriptor of `spec`, with its range when it has one."""
     desc = ParameterDescriptor(name=name, description=spec.description,

@@ -47,14 +47,12 @@ from swarm_kinematic_sim.node_main import run_node
 from swarm_kinematic_sim.params import SwarmClfError, validate_poses
 from swarm_kinematic_sim.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
 from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            swarm_params_from)
+                                            swarm_params_from, SWARM_SPECS)
 
 TIMING_MODES = ('lockstep', 'realtime')
 
 NODE_SPECS = {
-    'num_robots': Spec(6, 'Number of robots N', 2, 100_000, read_only=True),
-    'robot_prefix': Spec('robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)',
-                         read_only=True),
+    **SWARM_SPECS,
     'seed': Spec(1, 'Seed of the random initial poses', 0, 2**31 - 1, read_only=True),
     'initial_poses': Spec(
         None, 'Explicit initial poses [x0, y0, theta0, x1, ...] in m, m, rad (3 N values); '
