@@ -84,3 +84,17 @@ def test_graph_reproduces_the_core_trajectory_bit_for_bit(paper_run):
     assert np.array_equal(recorded[:, :, :2], core.poses[:, :, :2])
     assert np.array_equal(recorded[:, :, 2], transmit_poses(core.poses)[..., 2])
     assert np.array_equal(run.switching.modes[:STEPS], core.modes)
+
+
+def test_tracking_brings_the_aggregated_swarm_to_the_target(tmp_path):
+    target = (1.0, 0.5)
+    result = run_graph(num_robots=N, duration=80.0, strategy='clf_track', seed=2,
+                       target=target, bag_dir=str(tmp_path), run_name='track',
+                       log_level='warn')
+    run = read_run(result.bag_path)
+    start = run.poses[0, :, :2].mean(axis=0)
+    end = run.poses[-1, :, :2].mean(axis=0)
+    assert np.linalg.norm(start - target) > 0.5
+    assert np.linalg.norm(end - target) < 0.15
+    assert result.final_metrics.kappa == 1.0
+    assert np.all(run.metrics.collisions == 0)
