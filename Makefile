@@ -23,6 +23,8 @@ RUN ?= demo
 all: build
 
 ifeq ($(ROS_DISTRO),jazzy)
+# The distro's rclpy is built for its system Python (3.12 on Ubuntu 24.04).
+PYTHON := python3
 $(STAMPS)/venv: requirements-py.txt
 	mkdir -p $(STAMPS)
 	$(PYTHON) -m venv --system-site-packages $(VENV)

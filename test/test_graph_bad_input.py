@@ -179,3 +179,73 @@ def test_controller_survives_rogue_input_and_a_silent_robot(context):
     assert harness.strings[6].stale.tolist() == []
     controller.destroy_node()
     harness.node.destroy_node()
+
+
+def test_simulator_refuses_overlapping_initial_poses_and_model_changes(context):
+    with pytest.raises(SwarmClfError, match=r'robots 0 and 1 0\.05 m apart: their bodies overlap'):
+        make(SimulatorNode, context, num_robots=2, initial_poses=[0.0, 0.0, 0.0, 0.05, 0.0, 0.0])
+    node = make(SimulatorNode, context, num_robots=2,
+                initial_poses=[0.0, 0.0, 0.0, 0.5, 0.0, 0.0])
+    # The robot model is fixed once the simulation runs (stamps and timers use T).
+    for name, value in (('T', 0.05), ('r', 0.06), ('integrator', 'euler')):
+        result, = node.set_parameters([Parameter(name, value=value)])
+        assert not result.successful and 'read-only' in result.reason
+    assert node.params.T == 0.033 and node.period_ns == 33_000_000
+    node.destroy_node()
+
+
+def test_a_pose_from_the_future_does_not_stall_the_controller(context):
+    controller = make(ControllerNode, context, pose_timeout=0.3)
+    harness = Harness(context)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(controller)
+    executor.add_node(harness.node)
+    assert spin_until(executor, lambda: all(
+        p.get_subscription_count() >= 1 for p in list(harness.pubs.values())[:N]))
+    harness.publish(0)
+    assert spin_until(executor, lambda: len(harness.strings) == 1)
+    far = 10**9  # steps: about a year ahead
+    harness.publish(far, robots=[0])
+    assert spin_until(executor, lambda: controller.rejected == 1)
+    for k in range(1, 4):
+        harness.publish(k)
+        assert spin_until(executor, lambda k=k: len(harness.strings) == k + 1)
+        assert harness.strings[k].stale.tolist() == []
+    controller.destroy_node()
+    harness.node.destroy_node()
+
+
+def test_metrics_node_survives_rogue_switching_strings(context, tmp_path):
+    from swarm_interfaces.msg import SwarmMetrics
+    from swarm_kinematic_sim.messages import time_from_ns
+    metrics = make(MetricsNode, context, bag_dir=str(tmp_path), run_name='rogue')
+    harness = Harness(context)
+    got: list = []
+    harness.node.create_subscription(SwarmMetrics, '/swarm/metrics', got.append, DATA_QOS)
+    strings = harness.node.create_publisher(SwitchingString, '/swarm/switching_string',
+                                            DATA_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(metrics)
+    executor.add_node(harness.node)
+    assert spin_until(executor, lambda: strings.get_subscription_count() >= 1)
+
+    def decide(k, n_bits=N):
+        msg = SwitchingString(modes=[False] * n_bits, g=[0.0] * n_bits)
+        msg.header.stamp = time_from_ns(k * PERIOD_NS)
+        strings.publish(msg)
+
+    harness.publish(0)
+    decide(0)
+    assert spin_until(executor, lambda: len(got) == 1)
+    decide(10**9)            # from the future
+    decide(1, n_bits=3)      # of the wrong length
+    spin_until(executor, lambda: False, timeout=0.6)  # past pose_timeout: nothing taken
+    for k in range(1, 4):
+        harness.publish(k)
+        decide(k)
+        assert spin_until(executor, lambda k=k: len(got) == k + 1)
+    assert [m.header.stamp.nanosec for m in got] == [k * PERIOD_NS for k in range(4)]
+    assert all(m.num_robots == N and math.isfinite(m.delta) for m in got)
+    metrics.close()
+    metrics.destroy_node()
+    harness.node.destroy_node()

@@ -31,7 +31,11 @@ CONTROL_SPECS = {
     'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
     'pose_timeout': Spec(0.2, 'Wall time to wait for the rest of a pose set after its first '
                          'pose; then the controller sends mode 0 to the robots still '
-                         'missing and the metrics cover the robots present [s]', 0.001, 60.0),
+                         'missing and the metrics cover the robots present [s]', 0.001, 60.0,
+                         read_only=True),
+    'max_stamp_jump': Spec(10.0, 'A pose or switching string stamped more than this after '
+                           'the last decided step is rejected, so one bad clock cannot '
+                           'stall the swarm [s]', 0.001, 1e6, read_only=True),
 }
 
 

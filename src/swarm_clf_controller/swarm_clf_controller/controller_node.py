@@ -48,7 +48,8 @@ from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_
 NODE_SPECS = {
     **SWARM_SPECS,
     **CONTROL_SPECS,
-    'stats_period': Spec(10.0, 'Wall period of the decision-time log line [s]', 0.1, 3600.0),
+    'stats_period': Spec(10.0, 'Wall period of the decision-time log line [s]', 0.1, 3600.0,
+                         read_only=True),
 }
 
 
@@ -65,7 +66,10 @@ class ControllerNode(Node):
         self.num_robots = n
         prefix = topics.check_prefix(self._values['robot_prefix'])
         self.prefix = prefix
-        self.collector = PoseCollector(n, self._values['pose_timeout'])
+        self.collector = PoseCollector(
+            n, self._values['pose_timeout'],
+            max_ahead_ns=int(round(self._values['max_stamp_jump'] * 1e9)))
+        self._duplicates = 0
         self._mode_pubs = [self.create_publisher(Bool, topics.mode_topic(i, prefix), DATA_QOS)
                            for i in range(n)]
         self._string_pub = self.create_publisher(
@@ -102,13 +106,19 @@ class ControllerNode(Node):
                                        throttle_duration_sec=2.0)
                 return
             fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
-            if fate is Offer.BACKWARDS:
+            if fate in (Offer.BACKWARDS, Offer.FUTURE):
                 self.rejected += 1
+                why = ('runs backwards' if fate is Offer.BACKWARDS else
+                       f'is more than max_stamp_jump = {self._values["max_stamp_jump"]} s '
+                       'after the last decided step')
                 self.get_logger().warn(
-                    f'rejected pose of robot {index}: stamp {stamp_ns} ns runs backwards',
+                    f'rejected pose of robot {index}: stamp {stamp_ns} ns {why}',
                     throttle_duration_sec=2.0)
             elif fate is Offer.DUPLICATE and self._last_message is not None:
-                self._publish(self._last_message)
+                # A step published again (nobody answered it): answer once per round.
+                if self._duplicates % self.num_robots == 0:
+                    self._publish(self._last_message)
+                self._duplicates += 1
             for pose_set in closed:
                 self._decide(pose_set)
         return callback
@@ -150,6 +160,7 @@ class ControllerNode(Node):
         self._compute_times.append(msg.compute_time)
         self.decisions += 1
         self._last_message = msg
+        self._duplicates = 0
         self._publish(msg)
 
     def _publish(self, msg: SwitchingString) -> None:

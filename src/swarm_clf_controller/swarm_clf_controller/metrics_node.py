@@ -63,6 +63,10 @@ NODE_SPECS = {
 }
 
 
+#: Stamps whose poses wait for a decision, at most (a few seconds of steps).
+MAX_PENDING = 256
+
+
 class MetricsNode(Node):
     """Metrics and recorder; see the module docstring."""
 
@@ -173,10 +177,20 @@ class MetricsNode(Node):
             keep = ('seed', 'duration', 'timing', 'arena', 'explicit_initial_poses')
             self.bag.update_run_info({k: info[k] for k in keep if k in info})
 
-    def _on_string(self, data: bytes) -> int:
+    def _on_string(self, data: bytes) -> int | None:
         msg = deserialize_message(data, SwitchingString)
         stamp = ns_from_time(msg.header.stamp)
-        if stamp > self.written_stamp_ns:
+        jump = int(round(self._values['max_stamp_jump'] * 1e9))
+        if len(msg.modes) != self.num_robots:
+            self.get_logger().warn(
+                f'ignored a switching string of {len(msg.modes)} bits (num_robots = '
+                f'{self.num_robots})', throttle_duration_sec=5.0)
+        elif self.written_stamp_ns >= 0 and stamp > self.written_stamp_ns + jump:
+            self.get_logger().warn(
+                f'ignored a switching string stamped {stamp} ns, more than max_stamp_jump '
+                f'after the last step {self.written_stamp_ns} ns', throttle_duration_sec=5.0)
+            return None
+        elif stamp > self.written_stamp_ns:
             self._strings[stamp] = (msg, time.monotonic())
             self._try_publish(stamp)
         return stamp
@@ -193,6 +207,11 @@ class MetricsNode(Node):
         if not force and not all(i in rows for i in wanted):
             return
         present = np.array([i for i in wanted if i in rows], dtype=np.int64)
+        if present.size < 2:
+            # Not a step (a lone robot, or a bad clock): nothing to measure, no advance.
+            self._strings.pop(stamp_ns, None)
+            self._rows.pop(stamp_ns, None)
+            return
         self._rows = {s: r for s, r in self._rows.items() if s > stamp_ns}
         self._strings = {s: e for s, e in self._strings.items() if s > stamp_ns}
         fields = (np.stack([rows[int(i)] for i in present]) if present.size
@@ -200,7 +219,13 @@ class MetricsNode(Node):
         self.publish_metrics(stamp_ns, present, fields, np.asarray(string.modes, dtype=bool))
 
     def _expire(self) -> None:
-        """Publish decisions whose poses did not all arrive within pose_timeout."""
+        """Publish decisions whose poses did not all arrive within pose_timeout.
+
+        Also bounds what waits: poses of at most the newest MAX_PENDING stamps are kept
+        (a run without a controller never gets a decision for them).
+        """
+        for stamp in sorted(self._rows)[:-MAX_PENDING]:
+            del self._rows[stamp]
         now = time.monotonic()
         for stamp, (_msg, since) in sorted(self._strings.items()):
             if now - since > self._values['pose_timeout']:
@@ -234,10 +259,11 @@ class MetricsNode(Node):
             msg.eta, msg.min_distance = m.eta, m.min_distance
             msg.collisions = int(m.collisions)
             law = decide(self.strategy, poses, self.params, target=self.target)
-            applied = sigma[present] if sigma.size == self.num_robots else law.sigma
+            applied = sigma[present]
             msg.v = float(law.v)
-            # sum(sigma_i g_i); NaN for sa, whose g is NaN (no Lyapunov function).
-            msg.v_dot = float(np.sum(applied * law.g))
+            # sum_i sigma_i g_i, as the core computes it; NaN for sa (no Lyapunov function).
+            msg.v_dot = (float('nan') if self.strategy == 'sa'
+                         else float(np.where(applied, law.g, 0.0).sum()))
         else:
             for name in ('kappa', 'delta', 'delta_tilde', 'eta', 'v', 'v_dot', 'min_distance'):
                 setattr(msg, name, float('nan'))

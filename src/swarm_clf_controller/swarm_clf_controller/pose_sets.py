@@ -14,7 +14,7 @@
 
 """Assemble complete sets of poses with one stamp from per-robot pose messages (pure).
 
-The controller and the metrics node only act on a set of poses that share one stamp.
+The controller only acts on a set of poses that share one stamp.
 :class:`PoseCollector` holds the open set and says when it is ready:
 
 - complete: every robot not known to be absent delivered a pose with the open stamp;
@@ -25,7 +25,11 @@ The controller and the metrics node only act on a set of poses that share one st
 A set closed on time-out or supersession lists the robots that did not deliver as
 ``stale``; they get mode 0 and are left out of the decision until they deliver again.
 A pose whose stamp runs backwards for its robot is rejected; a pose repeating the stamp of
-the set just decided is a duplicate (the simulator resends a step nobody answered).
+the set just decided is a duplicate (the simulator resends a step nobody answered). A pose
+stamped more than ``max_ahead_ns`` after the last decided (or the open) set is rejected as
+from the future, so one bad clock cannot stall everyone; and a set that closes with
+fewer than two robots is not a decided step: it does not move the reference, and its
+robots' stamps are forgotten.
 """
 
 from __future__ import annotations
@@ -43,6 +47,7 @@ class Offer(enum.Enum):
     DUPLICATE = 'duplicate'
     LATE = 'late'
     BACKWARDS = 'backwards'
+    FUTURE = 'future'
 
 
 @dataclass(frozen=True)
@@ -62,6 +67,7 @@ class PoseCollector:
 
     num_robots: int
     timeout: float
+    max_ahead_ns: int = 10_000_000_000
     _latest: np.ndarray = field(init=False)
     _absent: np.ndarray = field(init=False)
     _open_stamp: int | None = field(default=None, init=False)
@@ -82,6 +88,9 @@ class PoseCollector:
     def offer(self, index: int, stamp_ns: int, row: np.ndarray,
               now: float) -> tuple[Offer, list[PoseSet]]:
         """Offer robot `index`'s pose; return its fate and the sets it closed."""
+        reference = self.last_closed if self.last_closed is not None else self._open_stamp
+        if reference is not None and stamp_ns > reference + self.max_ahead_ns:
+            return Offer.FUTURE, []
         if stamp_ns < self._latest[index]:
             return Offer.BACKWARDS, []
         if stamp_ns == self._latest[index]:
@@ -113,12 +122,17 @@ class PoseCollector:
     def _close(self) -> PoseSet:
         present = np.array(sorted(self._rows), dtype=np.int64)
         missing = np.setdiff1d(np.arange(self.num_robots), present)
-        newly = tuple(int(i) for i in missing if not self._absent[i])
-        self._absent[missing] = True
         rows = (np.stack([self._rows[int(i)] for i in present]) if present.size
                 else np.zeros((0, 6)))
+        if present.size >= 2:
+            newly = tuple(int(i) for i in missing if not self._absent[i])
+            self._absent[missing] = True
+            self.last_closed = self._open_stamp
+        else:
+            # Not a step anyone can decide on (a lone robot, or a bad clock): forget it.
+            newly = ()
+            self._latest[present] = -1
         result = PoseSet(self._open_stamp, present, rows, missing, newly)
-        self.last_closed = self._open_stamp
         self._open_stamp = None
         self._rows = {}
         return result

@@ -177,3 +177,25 @@ def random_poses_batch(b: int, n: int, *, seed: int, **kwargs: object) -> np.nda
         raise SwarmClfError('seed', seed, 'an integer')
     return np.stack([random_poses(n, seed=int(seed) + j, **kwargs)  # type: ignore[arg-type]
                      for j in range(int(b))])
+
+
+def closest_pair(poses: np.ndarray) -> tuple[int, int, float]:
+    """Return (i, j, d) of the two closest robots of poses (N, 3), d in m.
+
+    O(N^2) time in blocks of rows (no N x N array beyond 1e6 entries at once).
+    """
+    p = np.asarray(poses, dtype=np.float64)[:, :2]
+    n = p.shape[0]
+    best = (0, 1, math.inf)
+    rows = max(1, 1_000_000 // max(n, 1))
+    for start in range(0, n, rows):
+        block = p[start:start + rows]
+        d = np.hypot(block[:, None, 0] - p[None, :, 0], block[:, None, 1] - p[None, :, 1])
+        idx = np.arange(block.shape[0])
+        d[idx, start + idx] = math.inf
+        k = int(np.argmin(d))
+        i, j = divmod(k, n)
+        if d[i, j] < best[2]:
+            best = (start + i, j, float(d[i, j]))
+    i, j, dist = best
+    return min(i, j), max(i, j), dist

@@ -84,7 +84,8 @@ def descriptor(name: str, spec: Spec) -> ParameterDescriptor:
     return desc
 
 
-def swarm_param_specs(defaults: SwarmParams | None = None) -> dict[str, Spec]:
+def swarm_param_specs(defaults: SwarmParams | None = None, *,
+                      read_only: bool = False) -> dict[str, Spec]:
     """Return the Spec of every SwarmParams field, from the core's parameter table."""
     defaults = defaults or SwarmParams()
     specs = {}
@@ -94,7 +95,7 @@ def swarm_param_specs(defaults: SwarmParams | None = None) -> dict[str, Spec]:
         text = f'{info.description} [{info.unit}]' if info.unit else info.description
         text += f'; rule: {info.constraint}'
         specs[field.name] = Spec(value, text, info.minimum, info.maximum,
-                                 choices=info.choices or None)
+                                 choices=info.choices or None, read_only=read_only)
     return specs
 
 

@@ -41,7 +41,7 @@ from swarm_interfaces.msg import SwitchingString
 
 from swarm_kinematic_sim import topics
 from swarm_kinematic_sim.dynamics import step
-from swarm_kinematic_sim.initial import random_poses
+from swarm_kinematic_sim.initial import closest_pair, random_poses
 from swarm_kinematic_sim.messages import ns_from_time, pose_messages, time_from_ns
 from swarm_kinematic_sim.node_main import run_node
 from swarm_kinematic_sim.params import SwarmClfError, validate_poses
@@ -81,7 +81,7 @@ class SimulatorNode(Node):
 
     def __init__(self, **kwargs) -> None:
         super().__init__('simulator_node', **kwargs)
-        self._specs = {**swarm_param_specs(), **NODE_SPECS}
+        self._specs = {**swarm_param_specs(read_only=True), **NODE_SPECS}
         self._values = declare(self, self._specs)
         self.params = swarm_params_from(self._values)
         install_guard(self, self._specs, self._values, self._apply)
@@ -95,6 +95,16 @@ class SimulatorNode(Node):
                     f'parameter initial_poses has {flat.size} values: need 3 * num_robots '
                     f'= {3 * n} ([x, y, theta] per robot)')
             self.poses = validate_poses(flat.reshape(n, 3), n=n)
+            i, j, dist = closest_pair(self.poses)
+            if dist < 2.0 * self.params.r:
+                raise SwarmClfError(
+                    f'parameter initial_poses puts robots {i} and {j} {dist:.4g} m apart: '
+                    f'their bodies overlap (allowed: >= 2 r = {2.0 * self.params.r:.4g} m)')
+            if dist < self.params.d_min:
+                self.get_logger().warn(
+                    f'initial_poses puts robots {i} and {j} {dist:.4g} m apart, closer than '
+                    f'd_min = {self.params.d_min:.4g} m, where the collision-avoidance '
+                    'law attracts instead of repelling')
         else:
             self.poses = random_poses(n, seed=v['seed'], width=v['arena_width'],
                                       height=v['arena_height'], params=self.params)
@@ -233,8 +243,9 @@ class SimulatorNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_kinematic_sim simulator_node``."""
+    specs = {**swarm_param_specs(read_only=True), **NODE_SPECS}
     return run_node(SimulatorNode, package='swarm_kinematic_sim', name='simulator_node',
-                    doc=__doc__, specs={**swarm_param_specs(), **NODE_SPECS}, args=args)
+                    doc=__doc__, specs=specs, args=args)
 
 
 if __name__ == '__main__':

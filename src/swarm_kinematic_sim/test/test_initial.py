@@ -84,3 +84,14 @@ def test_invalid_arguments(kwargs, name):
     n = args.pop('n')
     with pytest.raises(SwarmClfError, match=name):
         random_poses(n, **args)
+
+
+@pytest.mark.parametrize('n', [2, 7, 1500])
+def test_closest_pair_equals_brute_force_across_row_blocks(n):
+    from swarm_kinematic_sim.initial import closest_pair
+    rng = np.random.default_rng(n)
+    poses = np.column_stack([rng.uniform(-5, 5, (n, 2)), np.zeros(n)])
+    d = np.hypot(poses[:, None, 0] - poses[None, :, 0], poses[:, None, 1] - poses[None, :, 1])
+    np.fill_diagonal(d, np.inf)
+    i, j = np.unravel_index(np.argmin(d), d.shape)
+    assert closest_pair(poses) == (min(i, j), max(i, j), d[i, j])
