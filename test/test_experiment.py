@@ -16,6 +16,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from swarm_clf_controller.bag_io import read_run
@@ -30,8 +32,10 @@ STEPS = int(round(DURATION / 0.033))
 
 
 def test_parallel_runs_are_isolated_and_each_is_its_seeds_trajectory(tmp_path):
+    # Two domains of this test run's own (tests use 1..50; these 101..200).
+    base = 101 + 2 * (int(os.environ.get('ROS_DOMAIN_ID', '0')) % 50)
     paths = run_experiment(name='exp', runs=4, strategy='sa', duration=DURATION, seed=5,
-                           bag_dir=str(tmp_path), workers=2, domain_base=70,
+                           bag_dir=str(tmp_path), workers=2, domain_base=base,
                            progress=False)
     assert [p.rsplit('/', 1)[1] for p in paths] == ['run_0', 'run_1', 'run_2', 'run_3']
     params = SwarmParams()

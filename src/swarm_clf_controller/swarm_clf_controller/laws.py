@@ -274,8 +274,9 @@ def collision_avoidance_law(poses: np.ndarray, params: SwarmParams,
         phi, dphi = pair_potential(d, params)
         with np.errstate(divide='ignore', invalid='ignore'):
             coef = dphi / d
+        # A robot's own entry, and coincident robots (no direction between them), add 0.
+        coef[d == 0.0] = 0.0
         own = np.arange(start, stop)
-        coef[:, own - start, own] = 0.0
         phi[:, own - start, own] = 0.0
         gx[:, start:stop] = (coef * dx).sum(axis=-1)
         gy[:, start:stop] = (coef * dy).sum(axis=-1)

@@ -333,3 +333,12 @@ def test_invalid_inputs_raise():
         lyapunov(poses, P, 'clf_track')
     with pytest.raises(SwarmClfError, match='N >= 2'):
         plain_law(np.zeros((1, 3)), P)
+
+
+def test_coincident_robots_give_finite_coefficients():
+    poses = np.array([[0.0, 0.0, 0.3], [0.0, 0.0, 1.0], [0.5, 0.1, 2.0]])
+    result = collision_avoidance_law(poses, P)
+    assert np.isfinite(result.g).all() and np.isfinite(result.v)
+    # Robot 2's coefficient is the sum of its two pair terms, which are then equal.
+    alone = collision_avoidance_law(poses[1:], P)
+    assert result.g[2] == pytest.approx(2 * alone.g[1], rel=1e-12)
