@@ -98,3 +98,47 @@ def test_tracking_brings_the_aggregated_swarm_to_the_target(tmp_path):
     assert np.linalg.norm(end - target) < 0.15
     assert result.final_metrics.kappa == 1.0
     assert np.all(run.metrics.collisions == 0)
+
+
+def test_realtime_mode_steps_on_the_wall_clock_and_is_recorded(tmp_path):
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+    from swarm_clf_controller.controller_node import ControllerNode
+    from swarm_clf_controller.metrics_node import MetricsNode
+    from swarm_kinematic_sim.executors import make_executor
+    from swarm_kinematic_sim.simulator_node import SimulatorNode
+
+    def overrides(**values):
+        return [Parameter(k, value=v) for k, v in values.items()]
+
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        metrics = MetricsNode(context=ctx, parameter_overrides=overrides(
+            bag_dir=str(tmp_path), run_name='rt'))
+        controller = ControllerNode(context=ctx)
+        sim = SimulatorNode(context=ctx, parameter_overrides=overrides(
+            timing_mode='realtime', duration=1.0, seed=4))
+        executor = make_executor(ctx)
+        for node in (metrics, controller, sim):
+            executor.add_node(node)
+        while not sim.done:
+            executor.spin_once(timeout_sec=0.05)
+        for _ in range(20):
+            executor.spin_once(timeout_sec=0.02)
+        metrics.close()
+        bag = metrics.bag_path
+        for node in (metrics, controller, sim):
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    run = read_run(bag)
+    steps = int(round(1.0 / 0.033))
+    assert sim.k == steps
+    assert run.poses.shape[0] == steps + 1
+    assert np.all(np.diff(run.pose_stamps_ns) == 33_000_000)
+    assert controller.decisions >= steps // 2 and len(run.metrics) >= steps // 2
+    # The robots moved under the controller's bits.
+    assert not np.array_equal(run.poses[0], run.poses[-1])
+    assert run.switching.modes.any()
