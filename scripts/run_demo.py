@@ -32,6 +32,7 @@ import sys
 import time
 
 from ament_index_python.packages import get_package_prefix, get_package_share_directory
+from swarm_clf_controller.lockstep import LOCKSTEP_POSE_TIMEOUT
 
 NODES = (  # start order: the recorder and the controller listen before the simulator talks
     ('swarm_clf_controller', 'metrics_node', 'metrics.yaml'),
@@ -75,8 +76,10 @@ def main(argv=None) -> int:
     common = {'num_robots': args.num_robots}
     extra = {
         'metrics_node': dict(common, strategy=args.strategy, bag_dir=args.bag_dir,
+                             pose_timeout=LOCKSTEP_POSE_TIMEOUT,
                              run_name=args.run_name, stop_after=args.duration),
-        'controller_node': dict(common, strategy=args.strategy),
+        'controller_node': dict(common, strategy=args.strategy,
+                                pose_timeout=LOCKSTEP_POSE_TIMEOUT),
         'simulator_node': dict(common, seed=args.seed, duration=args.duration,
                                timing_mode='lockstep', min_subscribers=2),
     }

@@ -41,11 +41,12 @@ def executable(pkg: str, exe: str, yaml: str, **params) -> list[str]:
 
 def test_three_processes_aggregate_and_record(tmp_path):
     duration = 40.0
+    # Lockstep: a pose set may wait (a loaded machine); the run must not differ for it.
     metrics = subprocess.Popen(executable(
         'swarm_clf_controller', 'metrics_node', 'metrics.yaml', bag_dir=str(tmp_path),
-        run_name='mp', stop_after=duration))
+        run_name='mp', stop_after=duration, pose_timeout=5.0))
     controller = subprocess.Popen(executable(
-        'swarm_clf_controller', 'controller_node', 'controller.yaml'))
+        'swarm_clf_controller', 'controller_node', 'controller.yaml', pose_timeout=5.0))
     simulator = subprocess.Popen(executable(
         'swarm_kinematic_sim', 'simulator_node', 'simulator.yaml', seed=11,
         duration=duration))

@@ -36,6 +36,10 @@ from swarm_kinematic_sim.params import SwarmParams
 from swarm_kinematic_sim.simulator_node import SimulatorNode
 
 
+#: pose_timeout of the controller and the metrics node in lockstep runs [s].
+LOCKSTEP_POSE_TIMEOUT = 5.0
+
+
 @dataclass(frozen=True)
 class GraphRun:
     """Outcome of one lockstep run through the graph."""
@@ -86,7 +90,9 @@ def run_graph(*, num_robots: int = 6, duration: float = 40.0, strategy: str = 'c
     """
     params = params or SwarmParams()
     common = dict(params.to_dict(), num_robots=num_robots)
-    strat = {'strategy': strategy}
+    # In lockstep nothing is ever late for good: a pose set may wait long (a loaded
+    # machine), and it must, or a robot would get mode 0 and the run would differ.
+    strat = {'strategy': strategy, 'pose_timeout': LOCKSTEP_POSE_TIMEOUT}
     if target is not None:
         strat.update(target_x=float(target[0]), target_y=float(target[1]))
     sim_values = dict(common, seed=seed, timing_mode='lockstep', duration=duration,
