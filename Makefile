@@ -61,7 +61,7 @@ table2: $(STAMPS)/build
 # ROS_DOMAIN_ID: one of this test run's own (from the shell's PID) unless the caller set one.
 test: $(STAMPS)/build
 	$(ENV); export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( $$$$ % 50 + 1 ))}; \
-	for pkg in swarm_kinematic_sim swarm_clf_controller; do \
+	for pkg in swarm_core swarm_ros swarm_kinematic_sim swarm_clf_controller swarm_bringup; do \
 	  (cd src/$$pkg && python -m pytest -p no:cacheprovider -q test) || exit $$?; \
 	done
 	$(ENV); export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( $$$$ % 50 + 1 ))}; \

@@ -55,21 +55,18 @@ from typing import Callable
 import numpy as np
 
 try:
-    import swarm_clf_controller  # noqa: F401
-    import swarm_kinematic_sim  # noqa: F401
+    import swarm_core  # noqa: F401
 except ImportError:  # not installed/sourced: use the sources of this checkout
-    _ROOT = Path(__file__).resolve().parents[1]
-    sys.path[:0] = [str(_ROOT / 'src' / 'swarm_kinematic_sim'),
-                    str(_ROOT / 'src' / 'swarm_clf_controller')]
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'src' / 'swarm_core'))
 
 import scipy  # noqa: E402
-from swarm_clf_controller.metrics import compute_metrics  # noqa: E402
-from swarm_clf_controller.rollout import rollout, rollout_batch  # noqa: E402
-from swarm_clf_controller.strategies import decide  # noqa: E402
-from swarm_kinematic_sim.dynamics import velocity  # noqa: E402
-from swarm_kinematic_sim.initial import ARENA_HEIGHT, ARENA_WIDTH  # noqa: E402
-from swarm_kinematic_sim.initial import random_poses, random_poses_batch  # noqa: E402
-from swarm_kinematic_sim.params import SwarmParams  # noqa: E402
+from swarm_core.dynamics import velocity  # noqa: E402
+from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH  # noqa: E402
+from swarm_core.initial import random_poses, random_poses_batch  # noqa: E402
+from swarm_core.metrics import compute_metrics  # noqa: E402
+from swarm_core.params import SwarmParams  # noqa: E402
+from swarm_core.rollout import rollout, rollout_batch  # noqa: E402
+from swarm_core.strategies import decide  # noqa: E402
 
 #: Swarm sizes of the per-decision table (--quick keeps those <= QUICK_MAX_N).
 SIZES = (6, 100, 1000, 10000)

@@ -15,13 +15,13 @@
 """Benchmark of the lockstep node graph in one process: EventsExecutor vs SingleThreaded.
 
 Runs the real graph (simulator_node, controller_node and metrics_node in one process,
-each run in an rclpy Context of its own, see ``swarm_clf_controller.lockstep.run_graph``)
+each run in an rclpy Context of its own, see ``swarm_bringup.lockstep.run_graph``)
 for a few simulated seconds of clf_ca at each swarm size, with and without a bag, on:
 
-- the project's executor, ``swarm_kinematic_sim.executors.make_executor``
+- the project's executor, ``swarm_ros.executors.make_executor``
   (rclpy's EventsExecutor);
 - BASELINE: rclpy's SingleThreadedExecutor, measured in the same run on the same inputs
-  (``swarm_clf_controller.lockstep.make_executor`` is replaced for those runs).
+  (``swarm_bringup.lockstep.make_executor`` is replaced for those runs).
 
 Reports medians over repeats of: the wall time of a run (start-up included), the start-up
 alone (until the simulator's first step), steps per wall second after start-up, simulated
@@ -40,7 +40,6 @@ import contextlib
 import datetime
 import gc
 import importlib.metadata
-import inspect
 import math
 import os
 from pathlib import Path
@@ -58,12 +57,13 @@ os.environ.setdefault('ROS_DOMAIN_ID', '77')
 import numpy as np  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 import rclpy.utilities  # noqa: E402
-from swarm_clf_controller import lockstep  # noqa: E402
+from swarm_bringup import lockstep  # noqa: E402
 from swarm_clf_controller.bag_io import read_run  # noqa: E402
-from swarm_clf_controller.strategies import decide  # noqa: E402
-from swarm_kinematic_sim.executors import make_executor  # noqa: E402
-from swarm_kinematic_sim.initial import random_poses  # noqa: E402
-from swarm_kinematic_sim.params import SwarmParams  # noqa: E402
+from swarm_core.initial import random_poses  # noqa: E402
+from swarm_core.params import SwarmParams  # noqa: E402
+from swarm_core.strategies import decide  # noqa: E402
+from swarm_ros.executors import make_executor  # noqa: E402
+from swarm_ros.wiring import GraphConfig  # noqa: E402
 
 STRATEGY = 'clf_ca'
 SEED = 1
@@ -157,17 +157,6 @@ def executor_of_run_graph(factory: Callable) -> Iterator[None]:
         lockstep.make_executor = saved
 
 
-def extra_kwargs() -> dict:
-    """Keyword arguments of newer run_graph versions this script can use."""
-    accepted = inspect.signature(lockstep.run_graph).parameters
-    out = {}
-    if 'domain_id' in accepted:
-        out['domain_id'] = int(os.environ['ROS_DOMAIN_ID'])
-    if 'log_level' in accepted:
-        out['log_level'] = 'warn'
-    return out
-
-
 def one_run(n: int, duration: float, record: bool, bag_dir: str, name: str) -> dict:
     """Run the graph once; return its timings (and the decision time from its bag)."""
     marks: list[tuple[int, float]] = []
@@ -179,9 +168,10 @@ def one_run(n: int, duration: float, record: bool, bag_dir: str, name: str) -> d
     gc.collect()
     cpu0 = time.process_time()
     tic = time.perf_counter()
-    result = lockstep.run_graph(num_robots=n, duration=duration, strategy=STRATEGY,
-                                seed=SEED, record=record, bag_dir=bag_dir, run_name=name,
-                                progress=progress, **extra_kwargs())
+    config = GraphConfig(num_robots=n, duration=duration, strategy=STRATEGY, seed=SEED,
+                         record=record, bag_dir=bag_dir, run_name=name)
+    result = lockstep.run_graph(config, progress=progress,
+                                domain_id=int(os.environ['ROS_DOMAIN_ID']), log_level='warn')
     wall = time.perf_counter() - tic
     cpu = time.process_time() - cpu0
     params = SwarmParams()
@@ -229,8 +219,7 @@ def main(argv: list[str] | None = None) -> int:
     for line in machine_lines():
         print(line)
     print(f'settings    strategy {STRATEGY}, seed {SEED}, {args.duration:g} s simulated = '
-          f'{steps} steps per run, sizes {args.sizes}, repeats={args.repeats}, '
-          f'run_graph extras {extra_kwargs()}')
+          f'{steps} steps per run, sizes {args.sizes}, repeats={args.repeats}')
     names = list(EXECUTORS)
     results: dict[tuple[int, str, bool], list[dict]] = {}
     with tempfile.TemporaryDirectory(prefix='bench_graph_') as bag_dir:

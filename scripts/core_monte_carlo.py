@@ -34,20 +34,17 @@ import time
 import numpy as np
 
 try:
-    import swarm_clf_controller  # noqa: F401
-    import swarm_kinematic_sim  # noqa: F401
+    import swarm_core  # noqa: F401
 except ImportError:  # not installed/sourced: use the sources of this checkout
-    _ROOT = Path(__file__).resolve().parents[1]
-    sys.path[:0] = [str(_ROOT / 'src' / 'swarm_kinematic_sim'),
-                    str(_ROOT / 'src' / 'swarm_clf_controller')]
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'src' / 'swarm_core'))
 
-from swarm_clf_controller.metrics import compute_metrics  # noqa: E402
-from swarm_clf_controller.rollout import rollout_batch  # noqa: E402
-from swarm_clf_controller.strategies import STRATEGIES  # noqa: E402
-from swarm_kinematic_sim.geometry import transmit_poses  # noqa: E402
-from swarm_kinematic_sim.initial import ARENA_HEIGHT, ARENA_WIDTH  # noqa: E402
-from swarm_kinematic_sim.initial import random_poses_batch  # noqa: E402
-from swarm_kinematic_sim.params import SwarmClfError, SwarmParams  # noqa: E402
+from swarm_core.geometry import transmit_poses  # noqa: E402
+from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH  # noqa: E402
+from swarm_core.initial import random_poses_batch  # noqa: E402
+from swarm_core.metrics import compute_metrics  # noqa: E402
+from swarm_core.params import SwarmClfError, SwarmParams  # noqa: E402
+from swarm_core.rollout import rollout_batch  # noqa: E402
+from swarm_core.strategies import STRATEGIES  # noqa: E402
 
 #: Table 2 of the paper (mean over 100 simulations of 40 s, N = 6).
 PAPER = {'sa': {'delta': 197.4}, 'clf_ca': {'delta': 12.2, 'delta_tilde': 5.8, 'eta': 20.08}}

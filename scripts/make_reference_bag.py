@@ -15,7 +15,7 @@
 """Record the committed reference bag: one paper run (N = 6, 40 s, clf_ca, seed 1).
 
 The run goes through the lockstep node graph (simulator_node, controller_node and
-metrics_node in one process, `swarm_clf_controller.lockstep.run_graph`), and
+metrics_node in one process, `swarm_bringup.lockstep.run_graph`), and
 metrics_node records it to ``<bag-dir>/<run-name>/`` (rosbag2, MCAP). The tests in
 test/test_reference_bag.py read, analyse and replay that bag. An existing bag is kept
 unless --overwrite is given. Run from the repository root after sourcing tools/env.sh.
@@ -62,9 +62,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             bag.unlink()
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    from swarm_clf_controller.lockstep import run_graph
-    result = run_graph(num_robots=6, duration=40.0, strategy='clf_ca', seed=1,
-                       bag_dir=args.bag_dir, run_name=args.run_name, log_level='warn')
+    from swarm_bringup.lockstep import run_graph
+    from swarm_ros.wiring import GraphConfig
+    result = run_graph(GraphConfig(num_robots=6, duration=40.0, strategy='clf_ca', seed=1,
+                                   bag_dir=args.bag_dir, run_name=args.run_name),
+                       log_level='warn')
     final = result.final_metrics
     size = sum(p.stat().st_size for p in bag.rglob('*') if p.is_file())
     print(f'{result.bag_path}: {result.steps} steps in {result.wall_time:.1f} s wall, '

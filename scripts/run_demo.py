@@ -15,9 +15,11 @@
 
 """The main job: the swarm through the real node graph, three processes, in lockstep.
 
-Starts metrics_node, controller_node and simulator_node as a user would (their installed
-executables, each with its YAML file from config/), waits for the simulated duration,
-closes the bag, and prints its analysis. Run through `make demo` (which builds first).
+Starts metrics_node, controller_node and simulator_node as a user would: their installed
+executables with the parameter file share/swarm_ros/config/swarm.yaml, and the run's
+values from `swarm_ros.wiring.node_parameters` as ``-p`` arguments. Waits for the
+simulated duration, closes the bag, and prints its analysis. Run through `make demo`
+(which builds first).
 """
 
 from __future__ import annotations
@@ -31,14 +33,11 @@ import subprocess
 import sys
 import time
 
-from ament_index_python.packages import get_package_prefix, get_package_share_directory
-from swarm_clf_controller.lockstep import LOCKSTEP_POSE_TIMEOUT
+from swarm_core.strategies import STRATEGIES
+from swarm_ros.wiring import GraphConfig, node_command, node_parameters
 
-NODES = (  # start order: the recorder and the controller listen before the simulator talks
-    ('swarm_clf_controller', 'metrics_node', 'metrics.yaml'),
-    ('swarm_clf_controller', 'controller_node', 'controller.yaml'),
-    ('swarm_kinematic_sim', 'simulator_node', 'simulator.yaml'),
-)
+#: Start order: the recorder and the controller listen before the simulator talks.
+NODES = ('metrics_node', 'controller_node', 'simulator_node')
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -47,8 +46,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--num-robots', type=int, default=6, help='N (default 6)')
     parser.add_argument('--duration', type=float, default=40.0,
                         help='simulated seconds (default 40, as in the paper)')
-    parser.add_argument('--strategy', default='clf_ca',
-                        choices=('clf', 'clf_ca', 'clf_track', 'sa'),
+    parser.add_argument('--strategy', default='clf_ca', choices=STRATEGIES,
                         help='controller strategy (default clf_ca)')
     parser.add_argument('--seed', type=int, default=1, help='initial-pose seed (default 1)')
     parser.add_argument('--run-name', default='demo', help='bag folder name (default demo)')
@@ -58,36 +56,20 @@ def parse_args(argv=None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
-def command(pkg: str, exe: str, yaml: str, extra: dict) -> list[str]:
-    path = Path(get_package_prefix(pkg)) / 'lib' / pkg / exe
-    params = Path(get_package_share_directory(pkg)) / 'config' / yaml
-    cmd = [str(path), '--ros-args', '--params-file', str(params)]
-    for key, value in extra.items():
-        cmd += ['-p', f'{key}:={value}']
-    return cmd
-
-
 def main(argv=None) -> int:
     args = parse_args(argv)
     bag = Path(args.bag_dir) / args.run_name
     if bag.exists():
         print(f'replacing the previous bag {bag}')
         shutil.rmtree(bag)
-    common = {'num_robots': args.num_robots}
-    extra = {
-        'metrics_node': dict(common, strategy=args.strategy, bag_dir=args.bag_dir,
-                             pose_timeout=LOCKSTEP_POSE_TIMEOUT,
-                             run_name=args.run_name, stop_after=args.duration),
-        'controller_node': dict(common, strategy=args.strategy,
-                                pose_timeout=LOCKSTEP_POSE_TIMEOUT),
-        'simulator_node': dict(common, seed=args.seed, duration=args.duration,
-                               timing_mode='lockstep', min_subscribers=2),
-    }
+    values = node_parameters(GraphConfig(
+        num_robots=args.num_robots, strategy=args.strategy, seed=args.seed,
+        duration=args.duration, bag_dir=args.bag_dir, run_name=args.run_name))
     procs = {}
     start = time.monotonic()
     try:
-        for pkg, exe, yaml in NODES:
-            cmd = command(pkg, exe, yaml, extra[exe])
+        for exe in NODES:
+            cmd = node_command(exe, values[exe])
             print('$ ' + ' '.join(cmd), flush=True)
             procs[exe] = subprocess.Popen(cmd)
         for exe in ('simulator_node', 'metrics_node'):

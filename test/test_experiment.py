@@ -20,12 +20,12 @@ import os
 
 import numpy as np
 import pytest
+from swarm_bringup.experiment import main, run_experiment
 from swarm_clf_controller.bag_io import read_run
-from swarm_clf_controller.experiment import main, run_experiment
-from swarm_clf_controller.rollout import rollout
-from swarm_kinematic_sim.geometry import transmit_poses
-from swarm_kinematic_sim.initial import random_poses
-from swarm_kinematic_sim.params import SwarmClfError, SwarmParams
+from swarm_core.geometry import transmit_poses
+from swarm_core.initial import random_poses
+from swarm_core.params import SwarmClfError, SwarmParams
+from swarm_core.rollout import rollout
 
 DURATION = 3.0
 STEPS = int(round(DURATION / 0.033))

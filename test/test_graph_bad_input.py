@@ -30,12 +30,12 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import Bool
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.metrics_node import MetricsNode
+from swarm_core.initial import random_poses
+from swarm_core.params import SwarmClfError
 from swarm_interfaces.msg import SwitchingString
-from swarm_kinematic_sim.initial import random_poses
-from swarm_kinematic_sim.messages import pose_messages
-from swarm_kinematic_sim.params import SwarmClfError
-from swarm_kinematic_sim.qos import DATA_QOS
 from swarm_kinematic_sim.simulator_node import SimulatorNode
+from swarm_ros.messages import pose_messages
+from swarm_ros.qos import DATA_QOS
 
 N = 6
 PERIOD_NS = 33_000_000
@@ -217,7 +217,7 @@ def test_a_pose_from_the_future_does_not_stall_the_controller(context):
 
 def test_metrics_node_survives_rogue_switching_strings(context, tmp_path):
     from swarm_interfaces.msg import SwarmMetrics
-    from swarm_kinematic_sim.messages import time_from_ns
+    from swarm_ros.messages import time_from_ns
     metrics = make(MetricsNode, context, bag_dir=str(tmp_path), run_name='rogue')
     harness = Harness(context)
     got: list = []

@@ -22,12 +22,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from swarm_bringup.lockstep import run_graph
 from swarm_clf_controller.bag_io import read_run
-from swarm_clf_controller.lockstep import run_graph
-from swarm_clf_controller.rollout import rollout
-from swarm_kinematic_sim.geometry import transmit_poses
-from swarm_kinematic_sim.initial import random_poses
-from swarm_kinematic_sim.params import SwarmParams
+from swarm_core.geometry import transmit_poses
+from swarm_core.initial import random_poses
+from swarm_core.params import SwarmParams
+from swarm_core.rollout import rollout
+from swarm_ros.wiring import GraphConfig
 import yaml
 
 N = 6
@@ -39,8 +40,8 @@ STEPS = int(round(DURATION / 0.033))
 def paper_run(tmp_path_factory):
     """One run of the paper's setting: N = 6, 40 s, clf_ca, seed 7."""
     bag_dir = tmp_path_factory.mktemp('bags')
-    result = run_graph(num_robots=N, duration=DURATION, strategy='clf_ca', seed=7,
-                       bag_dir=str(bag_dir), run_name='paper')
+    result = run_graph(GraphConfig(num_robots=N, duration=DURATION, strategy='clf_ca',
+                                   seed=7, bag_dir=str(bag_dir), run_name='paper'))
     return result, read_run(result.bag_path)
 
 
@@ -88,9 +89,9 @@ def test_graph_reproduces_the_core_trajectory_bit_for_bit(paper_run):
 
 def test_tracking_brings_the_aggregated_swarm_to_the_target(tmp_path):
     target = (1.0, 0.5)
-    result = run_graph(num_robots=N, duration=80.0, strategy='clf_track', seed=2,
-                       target=target, bag_dir=str(tmp_path), run_name='track',
-                       log_level='warn')
+    result = run_graph(GraphConfig(num_robots=N, duration=80.0, strategy='clf_track',
+                                   seed=2, target=target, bag_dir=str(tmp_path),
+                                   run_name='track'), log_level='warn')
     run = read_run(result.bag_path)
     start = run.poses[0, :, :2].mean(axis=0)
     end = run.poses[-1, :, :2].mean(axis=0)
@@ -106,7 +107,7 @@ def test_realtime_mode_steps_on_the_wall_clock_and_is_recorded(tmp_path):
     from rclpy.parameter import Parameter
     from swarm_clf_controller.controller_node import ControllerNode
     from swarm_clf_controller.metrics_node import MetricsNode
-    from swarm_kinematic_sim.executors import make_executor
+    from swarm_ros.executors import make_executor
     from swarm_kinematic_sim.simulator_node import SimulatorNode
 
     def overrides(**values):

@@ -21,35 +21,24 @@ import signal
 import subprocess
 import time
 
-from ament_index_python.packages import get_package_prefix, get_package_share_directory
 import numpy as np
 import pytest
 from swarm_clf_controller.bag_io import read_run
-from swarm_clf_controller.rollout import rollout
-from swarm_kinematic_sim.geometry import transmit_poses
-from swarm_kinematic_sim.initial import random_poses
-from swarm_kinematic_sim.params import SwarmParams
-
-
-def executable(pkg: str, exe: str, yaml: str, **params) -> list[str]:
-    cmd = [str(Path(get_package_prefix(pkg)) / 'lib' / pkg / exe), '--ros-args',
-           '--params-file', str(Path(get_package_share_directory(pkg)) / 'config' / yaml)]
-    for key, value in params.items():
-        cmd += ['-p', f'{key}:={value}']
-    return cmd
+from swarm_core.geometry import transmit_poses
+from swarm_core.initial import random_poses
+from swarm_core.params import SwarmParams
+from swarm_core.rollout import rollout
+from swarm_ros.wiring import GraphConfig, node_command, node_parameters
 
 
 def test_three_processes_aggregate_and_record(tmp_path):
     duration = 40.0
     # Lockstep: a pose set may wait (a loaded machine); the run must not differ for it.
-    metrics = subprocess.Popen(executable(
-        'swarm_clf_controller', 'metrics_node', 'metrics.yaml', bag_dir=str(tmp_path),
-        run_name='mp', stop_after=duration, pose_timeout=5.0))
-    controller = subprocess.Popen(executable(
-        'swarm_clf_controller', 'controller_node', 'controller.yaml', pose_timeout=5.0))
-    simulator = subprocess.Popen(executable(
-        'swarm_kinematic_sim', 'simulator_node', 'simulator.yaml', seed=11,
-        duration=duration))
+    values = node_parameters(GraphConfig(seed=11, duration=duration, bag_dir=str(tmp_path),
+                                         run_name='mp'))
+    metrics = subprocess.Popen(node_command('metrics_node', values['metrics_node']))
+    controller = subprocess.Popen(node_command('controller_node', values['controller_node']))
+    simulator = subprocess.Popen(node_command('simulator_node', values['simulator_node']))
     try:
         assert simulator.wait(timeout=300) == 0
         assert metrics.wait(timeout=60) == 0
@@ -74,31 +63,24 @@ def test_three_processes_aggregate_and_record(tmp_path):
     assert np.array_equal(run.poses[:, :, :2], core.poses[:, :, :2])
 
 
-@pytest.mark.parametrize('pkg,exe,yaml', [
-    ('swarm_kinematic_sim', 'simulator_node', 'simulator.yaml'),
-    ('swarm_clf_controller', 'controller_node', 'controller.yaml'),
-    ('swarm_clf_controller', 'metrics_node', 'metrics.yaml'),
-])
-def test_a_bad_start_says_what_is_wrong_without_a_traceback(pkg, exe, yaml, tmp_path):
+@pytest.mark.parametrize('exe', ['simulator_node', 'controller_node', 'metrics_node'])
+def test_a_bad_start_says_what_is_wrong_without_a_traceback(exe, tmp_path):
     for extra, expected in ((['-p', 'r:=-1.0'], 'Parameter r out of range'),
                             (['-p', 'd_min:=0.3'], 'invalid d_min=0.3: allowed'),
                             (['--params-file', str(tmp_path / 'missing.yaml')],
                              'cannot start ROS')):
-        cmd = executable(pkg, exe, yaml, bag_dir=str(tmp_path)) if exe == 'metrics_node' \
-            else executable(pkg, exe, yaml)
+        cmd = node_command(exe, {'bag_dir': str(tmp_path)} if exe == 'metrics_node' else {})
         out = subprocess.run(cmd + extra, capture_output=True, text=True, timeout=60)
         assert out.returncode == 2, out.stderr
         assert expected in out.stderr and 'Traceback' not in out.stderr
 
 
 def _start_graph(tmp_path, name):
-    metrics = subprocess.Popen(executable(
-        'swarm_clf_controller', 'metrics_node', 'metrics.yaml', bag_dir=str(tmp_path),
-        run_name=name), stderr=subprocess.PIPE, text=True)
-    controller = subprocess.Popen(executable(
-        'swarm_clf_controller', 'controller_node', 'controller.yaml'))
-    simulator = subprocess.Popen(executable(
-        'swarm_kinematic_sim', 'simulator_node', 'simulator.yaml', duration=0.0))
+    # The parameter file's defaults, except that the simulator runs until stopped.
+    metrics = subprocess.Popen(node_command('metrics_node', {
+        'bag_dir': str(tmp_path), 'run_name': name}), stderr=subprocess.PIPE, text=True)
+    controller = subprocess.Popen(node_command('controller_node'))
+    simulator = subprocess.Popen(node_command('simulator_node', {'duration': 0.0}))
     return metrics, controller, simulator
 
 

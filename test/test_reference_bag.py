@@ -37,9 +37,9 @@ from swarm_clf_controller.bag_io import read_run, run_info_value
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.replay_node import ReplayNode
 from swarm_interfaces.msg import SwitchingString
-from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.executors import make_executor
-from swarm_kinematic_sim.qos import DATA_QOS
+from swarm_ros import topics
+from swarm_ros.executors import make_executor
+from swarm_ros.qos import DATA_QOS
 
 BAG = WORKSPACE / 'bags' / 'reference' / 'clf_ca_n6_seed1'
 N = 6

@@ -28,10 +28,11 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 
-PACKAGES = ('swarm_interfaces', 'swarm_kinematic_sim', 'swarm_clf_controller')
+PACKAGES = ('swarm_interfaces', 'swarm_core', 'swarm_ros', 'swarm_kinematic_sim',
+            'swarm_clf_controller', 'swarm_bringup')
 EXECUTABLES = {
     'swarm_kinematic_sim': ('simulator_node',),
-    'swarm_clf_controller': ('controller_node', 'metrics_node'),
+    'swarm_clf_controller': ('controller_node', 'metrics_node', 'replay_node'),
 }
 
 
@@ -67,13 +68,13 @@ def test_executables_are_where_ros2_run_looks(pkg, exe):
     out = subprocess.run([str(path), '--help'], capture_output=True,
                          text=True, timeout=60)
     assert out.returncode == 0, out.stderr
-    assert exe in out.stdout and 'num_robots' in out.stdout and '--ros-args' in out.stdout
+    shared = 'bag' if exe == 'replay_node' else 'num_robots'
+    assert exe in out.stdout and shared in out.stdout and '--ros-args' in out.stdout
 
 
-@pytest.mark.parametrize('pkg', ['swarm_kinematic_sim', 'swarm_clf_controller'])
-def test_parameter_files_are_installed(pkg):
-    share = Path(get_package_prefix(pkg)) / 'share' / pkg / 'config'
-    assert sorted(p.name for p in share.glob('*.yaml')), f'no YAML in {share}'
+def test_the_parameter_file_is_installed():
+    share = Path(get_package_prefix('swarm_ros')) / 'share' / 'swarm_ros' / 'config'
+    assert [p.name for p in share.glob('*.yaml')] == ['swarm.yaml']
 
 
 def test_python_is_the_venv_or_a_ros_install():

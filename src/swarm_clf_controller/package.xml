@@ -14,7 +14,8 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>swarm_interfaces</exec_depend>
-  <exec_depend>swarm_kinematic_sim</exec_depend>
+  <exec_depend>swarm_core</exec_depend>
+  <exec_depend>swarm_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

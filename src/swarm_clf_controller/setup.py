@@ -13,8 +13,6 @@
 # limitations under the License.
 
 """Install the swarm_clf_controller ament_python package."""
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'swarm_clf_controller'
@@ -26,7 +24,6 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
@@ -39,7 +36,6 @@ setup(
         'console_scripts': [
             'controller_node = swarm_clf_controller.controller_node:main',
             'metrics_node = swarm_clf_controller.metrics_node:main',
-            'swarm_experiment = swarm_clf_controller.experiment:main',
             'swarm_analyze = swarm_clf_controller.analyze_cli:main',
             'replay_node = swarm_clf_controller.replay_node:main',
         ],

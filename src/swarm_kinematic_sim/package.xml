@@ -3,7 +3,7 @@
 <package format="3">
   <name>swarm_kinematic_sim</name>
   <version>0.1.0</version>
-  <description>Kinematic simulator of N two-mode unicycle robots, and the pure NumPy robot model (parameters, dynamics, initial conditions) the whole graph shares.</description>
+  <description>Kinematic simulator node of N two-mode unicycle robots: integrates the swarm_core dynamics and publishes every robot pose, in real time or in lockstep with the controller.</description>
   <maintainer email="swarm-clf@example.com">swarm_clf developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -14,6 +14,8 @@
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>swarm_interfaces</exec_depend>
+  <exec_depend>swarm_core</exec_depend>
+  <exec_depend>swarm_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
   <test_depend>ament_copyright</test_depend>

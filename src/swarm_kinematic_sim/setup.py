@@ -13,8 +13,6 @@
 # limitations under the License.
 
 """Install the swarm_kinematic_sim ament_python package."""
-from glob import glob
-
 from setuptools import find_packages, setup
 
 package_name = 'swarm_kinematic_sim'
@@ -26,13 +24,12 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
-        ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='swarm_clf developers',
     maintainer_email='swarm-clf@example.com',
-    description='Kinematic simulator of N two-mode unicycle robots and the shared robot model.',
+    description='Kinematic simulator node of N two-mode unicycle robots.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

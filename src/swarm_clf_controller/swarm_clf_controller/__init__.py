@@ -12,4 +12,4 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Central switched-CLF aggregation controller, SA baseline, metrics and bag tools."""
+"""Central switched-CLF controller node, metrics recorder node, bag analysis and replay."""

@@ -17,7 +17,8 @@
 One run (`RunData` from `bag_io.read_run`) gives a `TimeSeries` (kappa, delta, delta~,
 eta, V, V-dot, min distance, collisions and Sigma over time), a `MetricsCheck` (the
 metrics recomputed from the recorded poses with the core modules against the recorded
-/swarm/metrics) and a `RunSummary`. Many runs give a `Summary`, grouped by strategy and N,
+/swarm/metrics; V and V-dot against the controller's recorded decisions) and a
+`RunSummary`. Many runs give a `Summary`, grouped by strategy and N,
 printed as a table and written as CSV and JSON.
 
 Summary schema (README)
@@ -59,7 +60,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 from swarm_clf_controller.bag_io import BagError, read_run, run_info_value, RunData
-from swarm_kinematic_sim.params import SwarmClfError, SwarmParams
+from swarm_core.params import SwarmClfError, SwarmParams
 
 __all__ = [
     'CHECK_ATOL',
@@ -123,13 +124,6 @@ def run_params(run: RunData) -> tuple[SwarmParams, tuple[str, ...]]:
     return SwarmParams(), (f'{run.path}: no parameters recorded; Table 1 defaults used',)
 
 
-def _target(run: RunData) -> np.ndarray | None:
-    target = run_info_value(run.run_info, 'target')
-    if isinstance(target, (list, tuple)) and len(target) == 2:
-        return np.asarray(target, dtype=np.float64)
-    return None
-
-
 def _run_start_ns(run: RunData) -> int:
     starts = [int(a[0]) for a in (run.pose_stamps_ns, run.metrics.stamps_ns,
                                   run.switching.stamps_ns) if a.size]
@@ -179,31 +173,26 @@ class TimeSeries:
 
 def _recompute(run: RunData, poses: np.ndarray, stamps_ns: np.ndarray,
                params: SwarmParams) -> dict[str, np.ndarray]:
-    """Metrics message fields recomputed from poses (K, N, 3), as metrics_node does."""
-    from swarm_clf_controller.metrics import compute_metrics
-    from swarm_clf_controller.strategies import decide
+    """Metrics message fields for poses (K, N, 3), as metrics_node computes them.
+
+    What follows from the poses is recomputed with the core; V and V-dot are the
+    controller's, from the recorded switching string of each stamp (NaN without one).
+    """
+    from swarm_core.metrics import compute_metrics
     k = poses.shape[0]
     m = compute_metrics(poses, params)
     out = {'kappa': np.asarray(m.kappa, float), 'delta': np.asarray(m.delta, float),
            'delta_tilde': np.asarray(m.delta_tilde, float),
            'eta': np.asarray(m.eta, float), 'delta_star': np.full(k, float(m.delta_star)),
            'min_distance': np.asarray(m.min_distance, float),
-           'collisions': np.asarray(m.collisions, np.int64)}
-    strategy = run.strategy
-    law = decide(strategy, poses, params, target=_target(run))
-    # V-dot under the applied switching string (the recorded one), as metrics_node does.
-    applied = np.asarray(law.sigma, bool).copy()
+           'collisions': np.asarray(m.collisions, np.int64),
+           'v': np.full(k, np.nan), 'v_dot': np.full(k, np.nan)}
     sw = run.switching
-    if len(sw):
-        index = {int(s): i for i, s in enumerate(sw.stamps_ns)}
-        for row, stamp in enumerate(stamps_ns):
-            i = index.get(int(stamp))
-            if i is not None:
-                applied[row] = sw.modes[i]
-    g = np.asarray(law.g, float)
-    out['v'] = np.asarray(law.v, float) * np.ones(k)
-    out['v_dot'] = np.where(np.isnan(g).all(axis=-1), np.nan,
-                            np.sum(np.where(applied, g, 0.0), axis=-1))
+    index = {int(s): i for i, s in enumerate(sw.stamps_ns)}
+    for row, stamp in enumerate(stamps_ns):
+        i = index.get(int(stamp))
+        if i is not None:
+            out['v'][row], out['v_dot'][row] = sw.v[i], sw.v_dot[i]
     return out
 
 
@@ -211,7 +200,7 @@ def time_series(run: RunData, *, params: SwarmParams | None = None) -> TimeSerie
     """Return the run's metrics over time.
 
     The recorded /swarm/metrics when the bag has them, else the metrics recomputed
-    from the recorded poses (V and V-dot then use the recorded switching string).
+    from the recorded poses (V and V-dot then from the recorded switching strings).
 
     Args:
         run: A run from `read_run`.
@@ -269,7 +258,7 @@ def collision_events(poses: np.ndarray, r: float) -> tuple[int, int]:
     k, n = poses.shape[:2]
     if k == 0 or n < 2:
         return 0, 0
-    from swarm_clf_controller.metrics import close_pairs, DENSE_MAX_N
+    from swarm_core.metrics import close_pairs, DENSE_MAX_N
     if n <= DENSE_MAX_N:
         i, j = np.triu_indices(n, 1)
         d = np.hypot(poses[:, i, 0] - poses[:, j, 0], poses[:, i, 1] - poses[:, j, 1])
@@ -313,8 +302,8 @@ class MetricsCheck:
     Attributes:
         compared: Samples compared (metrics stamps that have a complete pose set).
         unmatched: Metrics samples without a complete pose set (not compared).
-        fields: Fields compared: `CHECK_FIELDS`, without v and v_dot for 'sa' (it has no
-            Lyapunov function; SwarmMetrics.msg defines them as NaN there).
+        fields: Fields compared: `CHECK_FIELDS` (v and v_dot against the controller's
+            decision of the same stamp; NaN for 'sa' on both sides).
         mismatches: Every differing value (relative tolerance `CHECK_RTOL`, absolute
             `CHECK_ATOL`; NaN equals NaN; collisions must be equal).
         skipped: Why the check could not run, or None.
@@ -380,8 +369,6 @@ def check_metrics(run: RunData, *, params: SwarmParams | None = None,
     t0 = _run_start_ns(run)
     mismatches = []
     fields = CHECK_FIELDS
-    if run.strategy == 'sa':
-        fields = tuple(f for f in CHECK_FIELDS if f not in ('v', 'v_dot'))
     for name in fields:
         recorded = np.asarray(getattr(met, name)[mrows], dtype=np.float64)
         recomputed = np.asarray(values[name], dtype=np.float64)
@@ -458,7 +445,7 @@ def summarize_run(run: RunData, *, check: bool = True,
         events, steps = collision_events(run.poses, params.r)
         min_distance = _nanmin(series.min_distance)
         if not np.isfinite(min_distance):
-            from swarm_clf_controller.metrics import min_pair_distance
+            from swarm_core.metrics import min_pair_distance
             min_distance = float(np.min(min_pair_distance(run.poses)))
     else:
         events = int(np.sum(np.diff(series.collisions, prepend=0) > 0))

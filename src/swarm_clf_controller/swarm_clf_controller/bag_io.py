@@ -17,7 +17,7 @@
 Bag layout (format ``swarm_clf.bag_format`` = "1")
 -------------------------------------------------
 A bag is a rosbag2 directory ``<name>/`` holding ``metadata.yaml`` (rosbag2 version 9)
-and one MCAP file ``<name>.mcap`` (rosbags' writer, uncompressed, CDR messages).
+and one MCAP file ``<name>.mcap`` (profile ros2, uncompressed chunks, CDR messages).
 
 - ``/swarm/run_info`` (std_msgs/msg/String): exactly one message, the first of the
   bag, whose ``data`` is the run description as JSON (see below). It is written with
@@ -25,7 +25,7 @@ and one MCAP file ``<name>.mcap`` (rosbags' writer, uncompressed, CDR messages).
   flushed to disk at once, so the run description survives a killed writer.
 - ``/<prefix>_<i>/pose`` (geometry_msgs/msg/PoseStamped), ``/<prefix>_<i>/mode``
   (std_msgs/msg/Bool), ``/swarm/switching_string``, ``/swarm/metrics``, ``/clock``:
-  whatever the recorder subscribed to (names in swarm_kinematic_sim.topics), written
+  whatever the recorder subscribed to (names in swarm_ros.topics), written
   as the raw CDR bytes received. The log time is the recorder's choice: metrics_node uses
   the header stamp (simulated time in lockstep), so replay follows the recorded timing.
   A JSON ``/swarm/simulator_info`` (std_msgs/String) is read into
@@ -42,15 +42,17 @@ null), ``duration`` [s] and
 
 Chunking and killed writers
 ---------------------------
-rosbags' MCAP writer keeps messages in an in-memory chunk and only writes it out once it
-exceeds 1 MiB (a constant of rosbags 0.11, not an option), and it writes the summary and
-metadata.yaml only on close. A writer killed with SIGKILL would lose up to 1 MiB, and
-even the schemas if the first chunk was never written. `BagWriter` therefore closes the
-pending chunk itself, through the rosbags storage object's ``close_chunk()``, whenever it
-holds ``chunk_bytes`` bytes or spans ``chunk_period_ns`` of log time, and flushes the
-file after each chunk: a killed writer loses at most the last, unflushed chunk.
-`read_run` recovers such a bag record by record with ``mcap.stream_reader.StreamReader``
-up to the cut, and says so in ``RunData.warnings``.
+`BagWriter` writes the .mcap file with the mcap library's ``mcap.writer.Writer``, which
+keeps the chunk in progress in memory. That writer finishes a chunk, and `BagWriter`
+then flushes the file, once the chunk grows past ``chunk_bytes`` (the writer's
+``chunk_size``); `BagWriter` finishes it itself, through the writer's public
+``flush()``, once it spans ``chunk_period_ns`` of log time. The run_info message's
+chunk (with the schemas and channels registered before it) is flushed at once. The
+summary, the MCAP metadata record ``rosbag2`` (key ``serialized_metadata``, the same
+metadata as metadata.yaml, as rosbag2 writes it) and metadata.yaml are written only by
+`BagWriter.close`. A writer killed with SIGKILL therefore loses at most its chunk in
+progress; `read_run` recovers such a bag record by record with
+``mcap.stream_reader.StreamReader`` up to the cut, and says so in ``RunData.warnings``.
 """
 
 from __future__ import annotations
@@ -60,16 +62,17 @@ import functools
 import json
 from pathlib import Path
 import re
-import struct
 from typing import Any, Callable, Iterable, Iterator, Mapping
 
+from mcap.writer import CompressionType, LIBRARY_IDENTIFIER, Writer
 import numpy as np
 from rosbags.highlevel import AnyReader
-from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
-from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.geometry import pose_error, quaternion_to_yaw
-from swarm_kinematic_sim.params import SwarmClfError
+from swarm_core.geometry import poses_from_fields
+from swarm_core.params import SwarmClfError
+from swarm_core.pose_sets import Offer, PoseCollector
+from swarm_ros import topics
+from swarm_ros.cdr import pose_row
 import yaml
 
 __all__ = [
@@ -87,7 +90,6 @@ __all__ = [
     'METRIC_FLOAT_FIELDS',
     'RunData',
     'SwitchingSeries',
-    'decode_pose_cdr',
     'encode_run_info',
     'interface_msg_dir',
     'iter_bag_topics',
@@ -109,6 +111,12 @@ BAG_FORMAT = '1'
 DEFAULT_CHUNK_BYTES = 256 * 1024
 #: ... or once it spans this much log time [ns].
 DEFAULT_CHUNK_PERIOD_NS = 1_000_000_000
+
+_ROSBAG2_VERSION = 9
+_ROS_DISTRO = 'jazzy'
+_SERIALIZATION_FORMAT = 'cdr'
+_LIBRARY = f'swarm_clf_controller.bag_io; {LIBRARY_IDENTIFIER}'
+_YAML_WIDTH = 1 << 20  # no folding: the run description JSON stays on one line
 
 _INTERFACE_PACKAGE = 'swarm_interfaces'
 _INTERFACE_TYPES = (topics.SWITCHING_STRING_TYPE, topics.METRICS_TYPE)
@@ -203,6 +211,56 @@ def encode_run_info(run_info: Mapping[str, Any]) -> str:
 # -- writing ----------------------------------------------------------------------------
 
 
+class _PlainDumper(yaml.SafeDumper):
+    """A SafeDumper that writes a repeated object out again instead of an alias."""
+
+    def ignore_aliases(self, data: Any) -> bool:
+        """Return True: no anchors and aliases (``&id001``) in a bag's metadata."""
+        return True
+
+
+def _dump_yaml(value: Any) -> str:
+    """Return `value` as block-style YAML, keys in insertion order, one line per value."""
+    return yaml.dump(value, Dumper=_PlainDumper, sort_keys=False, default_flow_style=False,
+                     allow_unicode=True, width=_YAML_WIDTH)
+
+
+def _parse_qos_profiles(topic: str, text: str) -> list[dict[str, Any]]:
+    """Return the QoS profiles of a rosbag2 ``offered_qos_profiles`` YAML string.
+
+    Args:
+        topic: Topic name, for the error message.
+        text: A YAML sequence of QoS mappings (rosbag2 version 9 layout); '' for none.
+
+    Raises:
+        BagError: If it is not a string holding a YAML list of mappings.
+
+    """
+    if not isinstance(text, str):
+        raise BagError(f'offered_qos_profiles of {topic} must be a YAML string, got '
+                       f'{type(text).__name__}')
+    try:
+        value = yaml.safe_load(text) if text.strip() else []
+    except yaml.YAMLError as err:
+        raise BagError(f'offered_qos_profiles of {topic} is not YAML: {err}') from None
+    if value is None:
+        value = []
+    if not isinstance(value, list) or not all(isinstance(p, dict) for p in value):
+        raise BagError(f'offered_qos_profiles of {topic} must be a YAML list of QoS '
+                       f'mappings, got {text!r}')
+    return value
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class _Topic:
+    """A registered topic: its MCAP channel and what metadata.yaml says of it."""
+
+    channel_id: int
+    msgtype: str
+    type_hash: str
+    qos_profiles: list[dict[str, Any]]
+
+
 class BagWriter:
     """Record raw CDR messages into a new rosbag2 MCAP bag (see the module docstring).
 
@@ -219,7 +277,7 @@ class BagWriter:
                  typestore: Any = None, start_time_ns: int | None = None,
                  chunk_bytes: int = DEFAULT_CHUNK_BYTES,
                  chunk_period_ns: int = DEFAULT_CHUNK_PERIOD_NS) -> None:
-        """Create the bag directory and register ``/swarm/run_info``.
+        """Create the bag directory and its .mcap file, and register ``/swarm/run_info``.
 
         Args:
             path: Bag directory to create; it must not exist (parents are created).
@@ -228,11 +286,12 @@ class BagWriter:
                 a shared `make_typestore()`.
             start_time_ns: Log time of the run_info message. None: the log time of the
                 first message written (or 0 if none is).
-            chunk_bytes: Write the pending chunk out once it holds this many bytes (>= 1).
+            chunk_bytes: Write the pending chunk out once it grows past this many bytes
+                (>= 1; the MCAP writer's ``chunk_size``).
             chunk_period_ns: ... or once it spans this much log time, ns (0: size only).
 
         Raises:
-            BagError: Path exists, bad run_info or chunk options.
+            BagError: Path exists or cannot be created, bad run_info or chunk options.
 
         """
         self._path = Path(path)
@@ -251,27 +310,28 @@ class BagWriter:
         if self._path.exists():
             raise BagError(f'{self._path}: exists already; a bag is never overwritten')
         self._typestore = _writer_typestore() if typestore is None else typestore
-        self._chunk_bytes = chunk_bytes
         self._chunk_period_ns = chunk_period_ns
-        self._connections: dict[str, Any] = {}
+        self._topics: dict[str, _Topic] = {}
+        self._counts: dict[str, int] = {}
+        self._schema_ids: dict[str, int] = {}
         self._written = 0
         self._flushed = 0
-        self._pending = 0
         self._chunk_t0: int | None = None
+        self._t_min: int | None = None
+        self._t_max = 0
         self._info_written = False
         self._closed = False
-        self._writer = Writer(self._path, version=9, storage_plugin=StoragePlugin.MCAP)
-        self._writer.set_custom_data(CUSTOM_DATA_KEY, self._info_json)
-        self._writer.set_custom_data(FORMAT_KEY, BAG_FORMAT)
+        self._file_end = 0
+        self._mcap_name = f'{self._path.name}.mcap'
         try:
-            self._writer.open()
-        except Exception as err:  # noqa: BLE001 (rosbags WriterError, OSError)
+            self._path.mkdir(mode=0o755, parents=True)
+            self._file = (self._path / self._mcap_name).open('xb')
+        except OSError as err:
             raise BagError(f'{self._path}: cannot create the bag: {err}') from None
-        storage = self._writer.storage
-        self._storage = storage
-        self._chunk_control = (hasattr(storage, 'close_chunk') and hasattr(storage, 'chunk')
-                               and hasattr(storage, 'bio'))
-        self._last_chunk = getattr(storage, 'chunk', None)
+        self._mcap = Writer(self._file, chunk_size=chunk_bytes,
+                            compression=CompressionType.NONE)
+        self._mcap.start(profile='ros2', library=_LIBRARY)
+        self._flush()
         self.add_topic(RUN_INFO_TOPIC, RUN_INFO_TYPE)
         if start_time_ns is not None:
             self._write_run_info(start_time_ns)
@@ -299,31 +359,31 @@ class BagWriter:
         return self._flushed
 
     @property
-    def chunk_control(self) -> bool:
-        """Return False if this rosbags version hides its chunks (then 1 MiB chunks)."""
-        return self._chunk_control
-
-    @property
     def topics(self) -> dict[str, str]:
         """Return the registered topics: name -> message type."""
-        return {name: conn.msgtype for name, conn in self._connections.items()}
+        return {name: topic.msgtype for name, topic in self._topics.items()}
 
     # -- writing -------------------------------------------------------------------------
 
-    def add_topic(self, topic: str, msgtype: str) -> None:
+    def add_topic(self, topic: str, msgtype: str, *, offered_qos_profiles: str = '') -> None:
         """Register a topic; adding the same topic and type again does nothing.
 
         Args:
             topic: Topic name, e.g. ``/robot_0/pose``.
             msgtype: ROS 2 type name, e.g. ``geometry_msgs/msg/PoseStamped``.
+            offered_qos_profiles: The publishers' QoS as rosbag2 stores it: a YAML list of
+                mappings (history, depth, reliability, durability, deadline, lifespan,
+                liveliness, liveliness_lease_duration, avoid_ros_namespace_conventions).
+                '' (default): none recorded.
 
         Raises:
-            BagError: Closed bag, unknown type, or the topic exists with another type.
+            BagError: Closed bag, unknown type, bad QoS YAML, or the topic exists with
+                another type.
 
         """
         self._check_open()
-        if topic in self._connections:
-            known = self._connections[topic].msgtype
+        if topic in self._topics:
+            known = self._topics[topic].msgtype
             if known != msgtype:
                 raise BagError(f'{self._path}: topic {topic} is recorded as {known}, '
                                f'cannot add it again as {msgtype}')
@@ -331,8 +391,28 @@ class BagWriter:
         if msgtype not in self._typestore.fielddefs:
             raise BagError(f'{self._path}: message type {msgtype!r} of {topic} is unknown '
                            'to the typestore (register it first)')
-        self._connections[topic] = self._writer.add_connection(
-            topic, msgtype, typestore=self._typestore)
+        try:
+            qos = _parse_qos_profiles(topic, offered_qos_profiles)
+        except BagError as err:
+            raise BagError(f'{self._path}: {err}') from None
+        try:
+            type_hash = self._typestore.hash_rihs01(msgtype)
+            schema_id = self._schema_ids.get(msgtype)
+            if schema_id is None:
+                msgdef, _ = self._typestore.generate_msgdef(msgtype, ros_version=2)
+                schema_id = self._mcap.register_schema(
+                    name=msgtype, encoding='ros2msg', data=msgdef.encode('utf-8'))
+                self._schema_ids[msgtype] = schema_id
+        except Exception as err:  # noqa: BLE001 (rosbags TypesysError: a missing sub-type)
+            raise BagError(f'{self._path}: cannot describe {msgtype} of {topic}: '
+                           f'{err}') from None
+        channel_id = self._mcap.register_channel(
+            topic=topic, message_encoding=_SERIALIZATION_FORMAT, schema_id=schema_id,
+            metadata={'offered_qos_profiles': offered_qos_profiles.strip() or '[]',
+                      'topic_type_hash': type_hash})
+        self._topics[topic] = _Topic(channel_id, msgtype, type_hash, qos)
+        self._counts[topic] = 0
+        self._sync_chunk()
 
     def write(self, topic: str, t_ns: int, data: bytes | bytearray | memoryview) -> None:
         """Write one message as raw CDR bytes.
@@ -347,8 +427,7 @@ class BagWriter:
 
         """
         self._check_open()
-        conn = self._connections.get(topic)
-        if conn is None:
+        if topic not in self._topics:
             raise BagError(f'{self._path}: topic {topic} was not added (call add_topic)')
         if isinstance(t_ns, bool) or not isinstance(t_ns, (int, np.integer)) or t_ns < 0:
             raise BagError(f'{self._path}: invalid t_ns={t_ns!r} on {topic}: allowed '
@@ -359,46 +438,67 @@ class BagWriter:
         t_ns = int(t_ns)
         if not self._info_written:
             self._write_run_info(t_ns)
-        self._put(conn, t_ns, bytes(data))
+        self._put(topic, t_ns, bytes(data))
 
     def write_msg(self, topic: str, t_ns: int, msg: Any) -> None:
         """Serialize a rosbags message object with the typestore and `write` it."""
         self._check_open()
-        conn = self._connections.get(topic)
-        if conn is None:
+        known = self._topics.get(topic)
+        if known is None:
             raise BagError(f'{self._path}: topic {topic} was not added (call add_topic)')
-        self.write(topic, t_ns, self._typestore.serialize_cdr(msg, conn.msgtype))
+        self.write(topic, t_ns, self._typestore.serialize_cdr(msg, known.msgtype))
 
     def flush(self) -> None:
         """Write the pending chunk out and flush the file (no-op when nothing pends)."""
         self._check_open()
-        self._close_chunk()
+        if self._written > self._flushed:
+            self._flush()
 
     def update_run_info(self, extra: Mapping[str, Any]) -> None:
         """Merge `extra` into the run description that metadata.yaml gets at close.
 
         The /swarm/run_info message, written with the first message, keeps what was known
         then; a recorder adds what it learns later (e.g. the simulator's seed).
+
+        Raises:
+            BagError: Closed bag, or the result is not JSON-serialisable.
+
         """
         self._check_open()
+        if not isinstance(extra, Mapping):
+            raise BagError(f'{self._path}: update_run_info needs a dict, got '
+                           f'{type(extra).__name__}')
         info = json.loads(self._info_json)
         info.update(extra)
         self._info_json = encode_run_info(info)
-        self._writer.set_custom_data(CUSTOM_DATA_KEY, self._info_json)
 
     def close(self) -> None:
-        """Write the last chunk, the MCAP summary and metadata.yaml; idempotent."""
+        """Write the last chunk, the metadata, the MCAP summary and metadata.yaml; idempotent.
+
+        Raises:
+            BagError: If writing fails (the bag then lacks its summary or metadata.yaml,
+                and reads like one of a killed writer).
+
+        """
         if self._closed:
             return
         if not self._info_written:
             self._write_run_info(0)
         self._closed = True
         try:
-            self._writer.close()
-        except Exception as err:  # noqa: BLE001
+            self._flush()
+            metadata = self._rosbag2_metadata()
+            self._mcap.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(metadata)})
+            self._mcap.finish()
+            self._file.close()
+            tmp = self._path / 'metadata.yaml.tmp'
+            tmp.write_text(_dump_yaml({'rosbag2_bagfile_information': metadata}),
+                           encoding='utf-8')
+            tmp.replace(self._path / 'metadata.yaml')
+        except Exception as err:  # noqa: BLE001 (OSError, mcap errors)
             raise BagError(f'{self._path}: closing the bag failed: {err}') from None
-        self._flushed = self._written
-        self._pending = 0
+        finally:
+            self._file.close()
 
     def __enter__(self) -> BagWriter:
         """Return self (the bag is already open)."""
@@ -417,39 +517,66 @@ class BagWriter:
     def _write_run_info(self, t_ns: int) -> None:
         self._info_written = True
         msg = self._typestore.types[RUN_INFO_TYPE](data=self._info_json)
-        raw = self._typestore.serialize_cdr(msg, RUN_INFO_TYPE)
-        self._put(self._connections[RUN_INFO_TOPIC], t_ns, raw)
-        self._close_chunk()
+        self._put(RUN_INFO_TOPIC, t_ns, self._typestore.serialize_cdr(msg, RUN_INFO_TYPE))
+        self._flush()
 
-    def _put(self, conn: Any, t_ns: int, data: bytes) -> None:
-        self._writer.write(conn, t_ns, data)
+    def _put(self, topic: str, t_ns: int, data: bytes) -> None:
+        self._mcap.add_message(channel_id=self._topics[topic].channel_id, log_time=t_ns,
+                               data=data, publish_time=t_ns)
         self._written += 1
-        self._pending += 1
-        if not self._chunk_control:
-            return
-        if self._storage.chunk is not self._last_chunk:
-            # rosbags closed the chunk itself (over 1 MiB): it holds all but this message.
-            self._storage.bio.flush()
-            self._flushed = self._written - 1
-            self._pending = 1
-            self._last_chunk = self._storage.chunk
-            self._chunk_t0 = t_ns
+        self._counts[topic] += 1
+        self._t_min = t_ns if self._t_min is None else min(self._t_min, t_ns)
+        self._t_max = max(self._t_max, t_ns)
         if self._chunk_t0 is None:
             self._chunk_t0 = t_ns
-        if (self._storage.chunk.bio.tell() >= self._chunk_bytes
-                or (self._chunk_period_ns
-                    and t_ns - self._chunk_t0 >= self._chunk_period_ns)):
-            self._close_chunk()
+        if not self._sync_chunk() and self._chunk_period_ns and \
+                t_ns - self._chunk_t0 >= self._chunk_period_ns:
+            self._flush()
 
-    def _close_chunk(self) -> None:
-        if not self._chunk_control or not self._pending:
-            return
-        self._storage.close_chunk()
-        self._storage.bio.flush()
-        self._last_chunk = self._storage.chunk
-        self._chunk_t0 = None
+    def _sync_chunk(self) -> bool:
+        """Flush the file if the MCAP writer finished a chunk (past chunk_size) itself.
+
+        The writer keeps the chunk in progress in memory and writes to the file only when
+        it finishes one, so a longer file means every message so far is in a chunk.
+        """
+        if self._file.tell() == self._file_end:
+            return False
+        self._flush()
+        return True
+
+    def _flush(self) -> None:
+        self._mcap.flush()
+        self._file_end = self._file.tell()
         self._flushed = self._written
-        self._pending = 0
+        self._chunk_t0 = None
+
+    def _rosbag2_metadata(self) -> dict[str, Any]:
+        """Return the bag's rosbag2 metadata (version 9), as metadata.yaml holds it."""
+        start = 0 if self._t_min is None else self._t_min
+        duration = {'nanoseconds': self._t_max - start}
+        starting_time = {'nanoseconds_since_epoch': start}
+        return {
+            'version': _ROSBAG2_VERSION,
+            'storage_identifier': 'mcap',
+            'duration': duration,
+            'starting_time': starting_time,
+            'message_count': self._written,
+            'topics_with_message_count': [
+                {'topic_metadata': {'name': name,
+                                    'type': topic.msgtype,
+                                    'serialization_format': _SERIALIZATION_FORMAT,
+                                    'offered_qos_profiles': topic.qos_profiles,
+                                    'type_description_hash': topic.type_hash},
+                 'message_count': self._counts[name]}
+                for name, topic in self._topics.items()],
+            'compression_format': '',
+            'compression_mode': '',
+            'relative_file_paths': [self._mcap_name],
+            'files': [{'path': self._mcap_name, 'starting_time': starting_time,
+                       'duration': duration, 'message_count': self._written}],
+            'custom_data': {CUSTOM_DATA_KEY: self._info_json, FORMAT_KEY: BAG_FORMAT},
+            'ros_distro': _ROS_DISTRO,
+        }
 
 
 # -- reading: raw messages --------------------------------------------------------------
@@ -658,6 +785,10 @@ class SwitchingSeries:
         g: (K', N) float64 coefficients g_i (NaN where not decided).
         stale: (K', N) bool, True where robot i was stale at that decision.
         compute_time: (K',) float64 controller compute time, s.
+        v: (K',) float64 V of the decision, as the controller computed it (NaN in bags
+            whose SwitchingString has no V).
+        v_dot: (K',) float64 V-dot of the decision, likewise.
+        strategy: (K',) the strategy of each decision ('' where not recorded).
 
     """
 
@@ -667,6 +798,9 @@ class SwitchingSeries:
     g: np.ndarray
     stale: np.ndarray
     compute_time: np.ndarray
+    v: np.ndarray
+    v_dot: np.ndarray
+    strategy: tuple[str, ...]
 
     def __len__(self) -> int:
         """Return the number of decisions K'."""
@@ -753,42 +887,20 @@ class RunData:
 
     @property
     def strategy(self) -> str:
-        """Return the strategy of run_info, else of the metrics messages, else ''."""
+        """Return the strategy of run_info, else of the first decision or metrics, else ''."""
         value = self.run_info.get('strategy')
         if isinstance(value, str):
             return value
-        return self.metrics.strategy[0] if self.metrics.strategy else ''
+        for recorded in (self.switching.strategy, self.metrics.strategy):
+            if recorded and recorded[0]:
+                return recorded[0]
+        return ''
 
     @property
     def seed(self) -> int | None:
         """Return the run's random seed: run_info, else the simulator's description, or None."""
         value = run_info_value(self.run_info, 'seed')
         return value if isinstance(value, int) and not isinstance(value, bool) else None
-
-
-_POSE_STRUCT = struct.Struct('<iII')
-_POSE_VALUES = struct.Struct('<7d')
-
-
-def decode_pose_cdr(data: bytes) -> tuple[int, tuple[float, ...]] | None:
-    """Decode a little-endian CDR PoseStamped quickly.
-
-    Args:
-        data: Raw CDR bytes of geometry_msgs/msg/PoseStamped.
-
-    Returns:
-        (stamp ns, (x, y, z, qx, qy, qz, qw)), or None if the bytes are not plain
-        little-endian CDR of the expected size (decode those with the typestore).
-
-    """
-    if len(data) < 16 or data[0] != 0 or data[1] != 1:
-        return None
-    sec, nanosec, slen = _POSE_STRUCT.unpack_from(data, 4)
-    rel = 12 + slen
-    rel = (rel + 7) & ~7
-    if len(data) < 4 + rel + 56:
-        return None
-    return sec * 1_000_000_000 + nanosec, _POSE_VALUES.unpack_from(data, 4 + rel)
 
 
 def _stamp_ns(header: Any) -> int:
@@ -825,9 +937,14 @@ def _parse_run_info(custom: Mapping[str, str], msgs: list[RawMessage],
             from_topic = json.loads(deser(infos[0].data, RUN_INFO_TYPE).data)
         except Exception as err:  # noqa: BLE001
             warnings.append(f'{path}: {RUN_INFO_TOPIC} is not a JSON String ({err})')
-    if from_meta is not None and from_topic is not None and from_meta != from_topic:
-        warnings.append(f'{path}: metadata custom_data and {RUN_INFO_TOPIC} disagree; '
-                        'using metadata.yaml')
+    if isinstance(from_meta, dict) and isinstance(from_topic, dict):
+        # metadata.yaml may add what the recorder learnt after the first message.
+        conflicts = sorted(k for k in from_topic if k in from_meta
+                           and from_meta[k] != from_topic[k])
+        missing = sorted(k for k in from_topic if k not in from_meta)
+        if conflicts or missing:
+            warnings.append(f'{path}: metadata custom_data and {RUN_INFO_TOPIC} disagree '
+                            f'on {", ".join(conflicts + missing)}; using metadata.yaml')
     info = from_meta if from_meta is not None else from_topic
     if info is None:
         warnings.append(f'{path}: no run description ({RUN_INFO_TOPIC} and custom_data '
@@ -869,7 +986,8 @@ def run_info_value(run_info: Mapping[str, Any], key: str, default: Any = None) -
 
 def _empty_switching(n: int) -> SwitchingSeries:
     return SwitchingSeries(np.zeros(0, np.int64), np.zeros(0), np.zeros((0, n), bool),
-                           np.zeros((0, n)), np.zeros((0, n), bool), np.zeros(0))
+                           np.zeros((0, n)), np.zeros((0, n), bool), np.zeros(0),
+                           np.zeros(0), np.zeros(0), ())
 
 
 def _switching_series(msgs: list[RawMessage], deser: Callable, n: int,
@@ -891,7 +1009,9 @@ def _switching_series(msgs: list[RawMessage], deser: Callable, n: int,
         idx = np.asarray(msg.stale, dtype=np.int64)
         stale[idx[(idx >= 0) & (idx < n)]] = True
         rows.append((_stamp_ns(msg.header), modes,
-                     g if g.size else np.full(n, np.nan), stale, float(msg.compute_time)))
+                     g if g.size else np.full(n, np.nan), stale, float(msg.compute_time),
+                     float(getattr(msg, 'v', np.nan)), float(getattr(msg, 'v_dot', np.nan)),
+                     str(getattr(msg, 'strategy', ''))))
     if bad:
         warnings.append(f'{path}: {bad} {topics.SWITCHING_STRING_TOPIC} messages were '
                         f'undecodable or not of length N={n}; left out')
@@ -901,7 +1021,8 @@ def _switching_series(msgs: list[RawMessage], deser: Callable, n: int,
     stamps = np.array([r[0] for r in rows], dtype=np.int64)
     return SwitchingSeries(stamps, stamps * 1e-9, np.array([r[1] for r in rows]),
                            np.array([r[2] for r in rows]), np.array([r[3] for r in rows]),
-                           np.array([r[4] for r in rows]))
+                           np.array([r[4] for r in rows]), np.array([r[5] for r in rows]),
+                           np.array([r[6] for r in rows]), tuple(r[7] for r in rows))
 
 
 def _metrics_series(msgs: list[RawMessage], deser: Callable, warnings: list[str],
@@ -926,37 +1047,40 @@ def _metrics_series(msgs: list[RawMessage], deser: Callable, warnings: list[str]
         strategy=tuple(str(msg.strategy) for msg in rows))
 
 
-def _poses(msgs_by_robot: dict[int, list[RawMessage]], n: int, deser: Callable,
-           warnings: list[str], path: Path) -> tuple[np.ndarray, np.ndarray]:
-    per_stamp: dict[int, np.ndarray] = {}
-    seen: dict[int, np.ndarray] = {}
-    duplicates = 0
+def _poses(msgs_by_robot: dict[int, list[RawMessage]], n: int, warnings: list[str],
+           path: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Join the recorded poses into the stamps at which all N robots have one.
+
+    Each message is decoded by the graph's one pose decoder and joined by its one
+    pose-set join (`PoseCollector`, offered in stamp order, waiting for every robot).
+    """
+    offers = []
     bad = 0
     invalid = 0
     for index, msgs in msgs_by_robot.items():
         for m in msgs:
-            decoded = decode_pose_cdr(m.data)
-            if decoded is None:
-                try:
-                    msg = deser(m.data, m.msgtype)
-                except Exception:  # noqa: BLE001
+            try:
+                stamp, row = pose_row(m.data)
+            except ValueError as err:
+                if str(err).startswith(('not a CDR', 'truncated CDR')):
                     bad += 1
-                    continue
-                p, q = msg.pose.position, msg.pose.orientation
-                decoded = (_stamp_ns(msg.header), (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
-            stamp, (x, y, z, qx, qy, qz, qw) = decoded
-            if pose_error(x, y, z, qx, qy, qz, qw) is not None:
-                invalid += 1
+                else:
+                    invalid += 1
                 continue
-            row = per_stamp.get(stamp)
-            if row is None:
-                row = per_stamp[stamp] = np.full((n, 6), np.nan)
-                seen[stamp] = np.zeros(n, dtype=bool)
-            if seen[stamp][index]:
-                duplicates += 1
-                continue
-            seen[stamp][index] = True
-            row[index] = (x, y, qx, qy, qz, qw)
+            offers.append((stamp, index, row))
+    offers.sort(key=lambda offer: (offer[0], offer[1]))
+    # No clock offline: a set closes when complete or superseded, the last one at the end.
+    collector = PoseCollector(n, timeout=0.0, max_ahead_ns=2**62, skip_absent=False)
+    sets = []
+    duplicates = 0
+    for stamp, index, row in offers:
+        fate, closed = collector.offer(index, stamp, row, 0.0)
+        sets += closed
+        if fate is not Offer.ACCEPTED:
+            duplicates += 1
+    final = collector.poll(1.0)
+    if final is not None:
+        sets.append(final)
     if bad:
         warnings.append(f'{path}: {bad} pose messages were undecodable; left out')
     if invalid:
@@ -965,18 +1089,15 @@ def _poses(msgs_by_robot: dict[int, list[RawMessage]], n: int, deser: Callable,
     if duplicates:
         warnings.append(f'{path}: {duplicates} duplicate pose messages (same robot and '
                         'stamp) were ignored')
-    complete = sorted(s for s, mask in seen.items() if mask.all())
-    incomplete = len(seen) - len(complete)
+    complete = [s for s in sets if s.present.size == n]
+    incomplete = len(sets) - len(complete)
     if incomplete:
-        warnings.append(f'{path}: {incomplete} of {len(seen)} pose stamps are incomplete '
+        warnings.append(f'{path}: {incomplete} of {len(sets)} pose stamps are incomplete '
                         f'(not all {n} robots have a pose) and were left out')
-    stamps = np.array(complete, dtype=np.int64)
+    stamps = np.array([s.stamp_ns for s in complete], dtype=np.int64)
     if not complete:
         return stamps, np.zeros((0, n, 3))
-    fields = np.stack([per_stamp[s] for s in complete])  # (K, N, 6)
-    theta = quaternion_to_yaw(fields[..., 2], fields[..., 3], fields[..., 4],
-                              fields[..., 5])
-    return stamps, np.stack([fields[..., 0], fields[..., 1], theta], axis=-1)
+    return stamps, poses_from_fields(np.stack([s.rows for s in complete]))
 
 
 def read_run(path: str | Path) -> RunData:
@@ -1063,7 +1184,7 @@ def read_run(path: str | Path) -> RunData:
     if missing and n:
         warnings.append(f'{path}: no pose message at all for robot(s) '
                         f'{", ".join(map(str, missing[:10]))}')
-    stamps, poses = _poses(by_robot, n, source.deserialize, warnings, path)
+    stamps, poses = _poses(by_robot, n, warnings, path)
     switching = _switching_series(switching_msgs, source.deserialize, n, warnings, path)
     metrics = _metrics_series(metrics_msgs, source.deserialize, warnings, path)
     return RunData(

@@ -15,11 +15,11 @@
 """controller_node: the central switched-CLF controller with its one-bit downlink.
 
 Subscribes to every robot's pose, decides only on a complete set of poses with one stamp
-(see :mod:`swarm_clf_controller.pose_sets`), computes the switching string Sigma with the
-selected strategy and publishes each robot's bit on ``/<prefix>_<i>/mode`` and the
-whole string on ``/swarm/switching_string``. Nothing that arrives on a topic can stop
-it: a malformed pose is rejected with a warning, a robot whose pose is missing gets
-mode 0 and the others go on.
+(see :mod:`swarm_core.pose_sets`), computes the switching string Sigma with the
+selected strategy and publishes each robot's bit on ``/<prefix>_<i>/mode`` and the whole
+decision (strategy, Sigma, g, V and V-dot) on ``/swarm/switching_string``. Nothing that
+arrives on a topic can stop it: a malformed pose is rejected with a warning, a robot whose
+pose is missing gets mode 0 and the others go on.
 """
 
 from __future__ import annotations
@@ -33,32 +33,43 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Bool
-from swarm_clf_controller.control_params import control_config, CONTROL_SPECS
-from swarm_clf_controller.pose_sets import Offer, PoseCollector
-from swarm_clf_controller.strategies import decide
+from swarm_core.geometry import poses_from_fields
+from swarm_core.params import SwarmClfError, SwarmParams, validate_target
+from swarm_core.pose_sets import Offer, PoseCollector
+from swarm_core.strategies import decide
 from swarm_interfaces.msg import SwitchingString
-from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.messages import pose_fields, poses_from_fields, time_from_ns
-from swarm_kinematic_sim.node_main import run_node
-from swarm_kinematic_sim.params import SwarmClfError
-from swarm_kinematic_sim.qos import DATA_QOS
-from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            SWARM_SPECS)
+from swarm_ros import topics
+from swarm_ros.cdr import pose_row
+from swarm_ros.messages import time_from_ns
+from swarm_ros.node_main import run_node
+from swarm_ros.qos import DATA_QOS
+from swarm_ros.ros_params import declare, install_guard
+from swarm_ros.wiring import node_specs, robot_params
 
-NODE_SPECS = {
-    **SWARM_SPECS,
-    **CONTROL_SPECS,
-    'stats_period': Spec(10.0, 'Wall period of the decision-time log line [s]', 0.1, 3600.0,
-                         read_only=True),
-}
+NODE_NAME = 'controller_node'
+
+
+def control_config(values: dict) -> tuple[SwarmParams, str, np.ndarray | None]:
+    """Validate a full set of parameter values; return (robot model, strategy, target).
+
+    The target is None unless the strategy is clf_track.
+
+    Raises:
+        SwarmClfError: A value, or a combination of values, is not allowed.
+
+    """
+    target = None
+    if values['strategy'] == 'clf_track':
+        target = validate_target((values['target_x'], values['target_y']))
+    return robot_params(values), values['strategy'], target
 
 
 class ControllerNode(Node):
     """Central controller; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('controller_node', **kwargs)
-        self._specs = {**swarm_param_specs(), **NODE_SPECS}
+        super().__init__(NODE_NAME, **kwargs)
+        self._specs = node_specs(NODE_NAME)
         self._values = declare(self, self._specs)
         self._apply(self._values)
         install_guard(self, self._specs, self._values, self._apply)
@@ -75,8 +86,8 @@ class ControllerNode(Node):
         self._string_pub = self.create_publisher(
             SwitchingString, topics.SWITCHING_STRING_TOPIC, DATA_QOS)
         self._subs = [self.create_subscription(
-            PoseStamped, topics.pose_topic(i, prefix), self._pose_callback(i), DATA_QOS)
-            for i in range(n)]
+            PoseStamped, topics.pose_topic(i, prefix), self._pose_callback(i), DATA_QOS,
+            raw=True) for i in range(n)]
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self._poll_timer = self.create_timer(
             min(0.05, self._values['pose_timeout'] / 2), self._poll, clock=steady)
@@ -97,9 +108,9 @@ class ControllerNode(Node):
         self.params, self.strategy, self.target = control_config(candidate)
 
     def _pose_callback(self, index: int):
-        def callback(msg: PoseStamped) -> None:
+        def callback(data: bytes) -> None:
             try:
-                stamp_ns, row = pose_fields(msg)
+                stamp_ns, row = pose_row(data)
             except ValueError as exc:
                 self.rejected += 1
                 self.get_logger().warn(f'rejected pose of robot {index}: {exc}',
@@ -133,6 +144,7 @@ class ControllerNode(Node):
         n = self.num_robots
         modes = np.zeros(n, dtype=bool)
         g = np.full(n, np.nan)
+        v = v_dot = float('nan')
         if pose_set.newly_absent:
             self.get_logger().warn(
                 f'no pose from robots {list(pose_set.newly_absent)} within '
@@ -148,13 +160,17 @@ class ControllerNode(Node):
             else:
                 modes[pose_set.present] = result.sigma
                 g[pose_set.present] = result.g
+                v, v_dot = float(result.v), float(result.v_dot)
         else:
             self.get_logger().warn('fewer than 2 robots report: all robots mode 0',
                                    throttle_duration_sec=5.0)
         msg = SwitchingString()
         msg.header.stamp = time_from_ns(pose_set.stamp_ns)
+        msg.strategy = self.strategy
         msg.modes = modes.tolist()
         msg.g = g.tolist()
+        msg.v = v
+        msg.v_dot = v_dot
         msg.stale = [int(i) for i in pose_set.stale]
         msg.compute_time = time.perf_counter() - start
         self._compute_times.append(msg.compute_time)
@@ -196,8 +212,8 @@ class ControllerNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_clf_controller controller_node``."""
-    return run_node(ControllerNode, package='swarm_clf_controller', name='controller_node',
-                    doc=__doc__, specs={**swarm_param_specs(), **NODE_SPECS}, args=args)
+    return run_node(ControllerNode, package='swarm_clf_controller', name=NODE_NAME,
+                    doc=__doc__, specs=node_specs(NODE_NAME), args=args)
 
 
 if __name__ == '__main__':

@@ -39,7 +39,7 @@ from matplotlib.patches import Circle
 import numpy as np
 from swarm_clf_controller.analysis import run_params, TimeSeries
 from swarm_clf_controller.bag_io import RunData
-from swarm_kinematic_sim.params import SwarmParams
+from swarm_core.params import SwarmParams
 
 __all__ = [
     'default_run_index',

@@ -15,13 +15,17 @@
 """metrics_node: per-step swarm metrics, and the recorder of the run's MCAP bag.
 
 At every step the controller decided (its switching string, and the poses of that stamp
-of every robot it did not list as stale) it computes kappa, delta, delta~, eta (against
-delta*(N)), V, V-dot under the applied string, the minimum distance and the collision
-count, and publishes them on ``/swarm/metrics``. It records every pose, mode bit,
-switching string, metrics message and the simulator's description to a rosbag2 bag in
-MCAP storage under ``<bag_dir>/<run_name>/``, taking raw CDR from raw subscriptions and
-writing it with rosbags. Each message is stored at its header stamp (messages without a
-header: at the newest stamp seen), so a lockstep bag's timing is exactly the simulated
+of every robot it did not list as stale) it computes what follows from the poses: kappa,
+delta, delta~, eta (against delta*(N)), the minimum distance and the collision count. It
+publishes them on ``/swarm/metrics`` together with the strategy, V and V-dot of the
+controller's decision, as the controller computed them (the law is never evaluated
+again here). Poses are joined into sets of one stamp by the same
+`swarm_core.pose_sets.PoseCollector` the controller uses.
+
+It records every pose, mode bit, switching string, metrics message and the simulator's
+description to a rosbag2 bag in MCAP storage under ``<bag_dir>/<run_name>/``, taking raw
+CDR from raw subscriptions. Each message is stored at its header stamp (messages without
+a header: at the newest stamp seen), so a lockstep bag's timing is exactly the simulated
 time. SIGINT or SIGTERM close the bag cleanly (with its metadata.yaml).
 """
 
@@ -38,32 +42,23 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Bool, String
-from swarm_clf_controller.bag_io import BagWriter, decode_pose_cdr
-from swarm_clf_controller.control_params import control_config, CONTROL_SPECS
-from swarm_clf_controller.metrics import compute_metrics
-from swarm_clf_controller.packing import delta_star
-from swarm_clf_controller.strategies import decide
+from swarm_clf_controller.bag_io import BagWriter
+from swarm_core.geometry import poses_from_fields
+from swarm_core.metrics import compute_metrics
+from swarm_core.packing import delta_star
+from swarm_core.pose_sets import Offer, PoseCollector, PoseSet
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
-from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.geometry import pose_error
-from swarm_kinematic_sim.messages import ns_from_time, poses_from_fields, time_from_ns
-from swarm_kinematic_sim.node_main import run_node
-from swarm_kinematic_sim.qos import DATA_QOS, INFO_QOS
-from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            SWARM_SPECS)
+from swarm_ros import topics
+from swarm_ros.cdr import decode_pose, pose_row
+from swarm_ros.messages import ns_from_time, time_from_ns
+from swarm_ros.node_main import run_node
+from swarm_ros.qos import DATA_QOS, INFO_QOS
+from swarm_ros.ros_params import declare, install_guard
+from swarm_ros.wiring import node_specs, robot_params
 
-NODE_SPECS = {
-    **SWARM_SPECS,
-    **CONTROL_SPECS,
-    'record': Spec(True, 'Record the run to a bag', read_only=True),
-    'bag_dir': Spec('bags', 'Folder of the bags [path]', read_only=True),
-    'run_name': Spec('', 'Name of the bag folder; empty: run_<date>_<time>', read_only=True),
-    'stop_after': Spec(0.0, 'Close the bag and exit once metrics of this stamp are written '
-                       '[s]; 0 = run until stopped', 0.0, 1e7),
-}
+NODE_NAME = 'metrics_node'
 
-
-#: Stamps whose poses wait for a decision, at most (a few seconds of steps).
+#: Pose sets, and decisions, that wait for their counterpart, at most (seconds of steps).
 MAX_PENDING = 256
 
 
@@ -71,8 +66,8 @@ class MetricsNode(Node):
     """Metrics and recorder; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('metrics_node', **kwargs)
-        self._specs = {**swarm_param_specs(), **NODE_SPECS}
+        super().__init__(NODE_NAME, **kwargs)
+        self._specs = node_specs(NODE_NAME)
         self._values = declare(self, self._specs)
         self._apply(self._values)
         install_guard(self, self._specs, self._values, self._apply)
@@ -80,7 +75,10 @@ class MetricsNode(Node):
         n = self.num_robots = v['num_robots']
         prefix = topics.check_prefix(v['robot_prefix'])
         self.delta_star = delta_star(n)
-        self._rows: dict[int, dict[int, np.ndarray]] = {}
+        self.collector = PoseCollector(
+            n, v['pose_timeout'], max_ahead_ns=int(round(v['max_stamp_jump'] * 1e9)))
+        self._sets: dict[int, PoseSet] = {}
+        self._strategy: str | None = None
         self._strings: dict[int, tuple[SwitchingString, float]] = {}
         self.last_stamp_ns = 0
         self.written_stamp_ns = -1
@@ -114,13 +112,12 @@ class MetricsNode(Node):
         v = self._values
         return {
             'num_robots': v['num_robots'], 'robot_prefix': v['robot_prefix'],
-            'strategy': v['strategy'], 'parameters': self.params.to_dict(),
-            'target': None if self.target is None else self.target.tolist(),
-            'delta_star': delta_star(v['num_robots']), 'recorder': 'metrics_node',
+            'parameters': self.params.to_dict(),
+            'delta_star': delta_star(v['num_robots']), 'recorder': NODE_NAME,
         }
 
     def _apply(self, candidate: dict) -> None:
-        self.params, self.strategy, self.target = control_config(candidate)
+        self.params = robot_params(candidate)
 
     def _raw(self, topic: str, msgtype: str, handler, qos=DATA_QOS) -> None:
         """Subscribe raw to `topic`, record every message, then hand it to `handler`.
@@ -155,20 +152,23 @@ class MetricsNode(Node):
 
     def _on_pose(self, index: int):
         def handler(data: bytes) -> int:
-            decoded = decode_pose_cdr(data)  # fast path: plain little-endian CDR
-            if decoded is None:
-                msg = deserialize_message(data, PoseStamped)
-                p, q = msg.pose.position, msg.pose.orientation
-                decoded = ns_from_time(msg.header.stamp), (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
-            stamp_ns, values = decoded
-            if pose_error(*values) is not None:
-                return stamp_ns  # recorded as received; the controller warns about it
-            if stamp_ns > self.written_stamp_ns:  # else: resent or late, step done
-                x, y, _z, qx, qy, qz, qw = values
-                self._rows.setdefault(stamp_ns, {})[index] = np.array([x, y, qx, qy, qz, qw])
-                self._try_publish(stamp_ns)
-            return stamp_ns
+            try:
+                stamp_ns, row = pose_row(data)
+            except ValueError:
+                # Recorded as received; the controller warns about it.
+                return decode_pose(data)[0]
+            fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
+            self._take(closed)
+            # A pose from the future is stored at the newest stamp seen, not at its own.
+            return None if fate is Offer.FUTURE else stamp_ns
         return handler
+
+    def _take(self, closed: list[PoseSet]) -> None:
+        """Keep closed pose sets until their decision is in, then measure them."""
+        for pose_set in closed:
+            if pose_set.present.size >= 2 and pose_set.stamp_ns > self.written_stamp_ns:
+                self._sets[pose_set.stamp_ns] = pose_set
+                self._try_publish(pose_set.stamp_ns)
 
     def _on_info(self, data: bytes) -> None:
         """Add the simulator's seed, duration and timing to the bag's metadata."""
@@ -191,82 +191,70 @@ class MetricsNode(Node):
                 f'after the last step {self.written_stamp_ns} ns', throttle_duration_sec=5.0)
             return None
         elif stamp > self.written_stamp_ns:
+            if self.bag is not None and self._strategy is None:
+                # The run's strategy is the controller's, as its first decision says.
+                self.bag.update_run_info({'strategy': msg.strategy})
+            self._strategy = msg.strategy
             self._strings[stamp] = (msg, time.monotonic())
             self._try_publish(stamp)
         return stamp
 
-    def _try_publish(self, stamp_ns: int, *, force: bool = False) -> None:
-        """Publish the metrics of `stamp_ns` once its decision and poses are in."""
+    def _try_publish(self, stamp_ns: int) -> None:
+        """Publish the metrics of `stamp_ns` once its decision and its pose set are in."""
         entry = self._strings.get(stamp_ns)
-        if entry is None:
+        pose_set = self._sets.get(stamp_ns)
+        if entry is None or pose_set is None:
             return
         string = entry[0]
-        rows = self._rows.get(stamp_ns, {})
-        stale = {int(i) for i in string.stale}
-        wanted = [i for i in range(self.num_robots) if i not in stale]
-        if not force and not all(i in rows for i in wanted):
-            return
-        present = np.array([i for i in wanted if i in rows], dtype=np.int64)
-        if present.size < 2:
-            # Not a step (a lone robot, or a bad clock): nothing to measure, no advance.
-            self._strings.pop(stamp_ns, None)
-            self._rows.pop(stamp_ns, None)
-            return
-        self._rows = {s: r for s, r in self._rows.items() if s > stamp_ns}
+        decided = ~np.isin(pose_set.present, np.asarray(string.stale, dtype=np.int64))
+        self._sets = {s: p for s, p in self._sets.items() if s > stamp_ns}
         self._strings = {s: e for s, e in self._strings.items() if s > stamp_ns}
-        fields = (np.stack([rows[int(i)] for i in present]) if present.size
-                  else np.zeros((0, 6)))
-        self.publish_metrics(stamp_ns, present, fields, np.asarray(string.modes, dtype=bool))
+        if decided.sum() < 2:
+            return  # not a step (a lone robot, or a bad clock): nothing to measure
+        self.publish_metrics(stamp_ns, pose_set.present[decided], pose_set.rows[decided],
+                             string)
 
     def _expire(self) -> None:
-        """Publish decisions whose poses did not all arrive within pose_timeout.
+        """Close pose sets that waited longer than pose_timeout; drop stale waiting work.
 
-        Also bounds what waits: poses of at most the newest MAX_PENDING stamps are kept
-        (a run without a controller never gets a decision for them).
+        Also bounds what waits: at most MAX_PENDING pose sets and decisions each (a run
+        without a controller never gets a decision for its poses).
         """
-        for stamp in sorted(self._rows)[:-MAX_PENDING]:
-            del self._rows[stamp]
+        pose_set = self.collector.poll(time.monotonic())
+        if pose_set is not None:
+            self._take([pose_set])
+        for stamp in sorted(self._sets)[:-MAX_PENDING]:
+            del self._sets[stamp]
         now = time.monotonic()
         for stamp, (_msg, since) in sorted(self._strings.items()):
-            if now - since > self._values['pose_timeout']:
+            if stamp not in self._sets and now - since > self._values['pose_timeout']:
                 self.get_logger().warn(
-                    f'poses of stamp {stamp} ns incomplete after '
-                    f'{self._values["pose_timeout"]} s: metrics over the robots present',
-                    throttle_duration_sec=5.0)
-                self._try_publish(stamp, force=True)
+                    f'no pose set of stamp {stamp} ns within {self._values["pose_timeout"]} s '
+                    'after its decision: no metrics for that step', throttle_duration_sec=5.0)
+                del self._strings[stamp]
 
     def publish_metrics(self, stamp_ns: int, present: np.ndarray, fields: np.ndarray,
-                        sigma: np.ndarray) -> None:
+                        decision: SwitchingString) -> None:
         """Compute, publish and record the metrics of one decided step.
 
         Args:
             stamp_ns: Stamp of the poses and of the decision [ns].
-            present: Indices (M,) of the robots whose poses are in `fields`.
+            present: Indices (M,) of the robots whose poses are in `fields`, M >= 2.
             fields: Pose rows (M, 6) [x, y, qx, qy, qz, qw].
-            sigma: The switching string (N,) the controller applied.
+            decision: The controller's switching string of that stamp.
 
         """
         msg = SwarmMetrics()
         msg.header.stamp = time_from_ns(stamp_ns)
         msg.header.frame_id = 'world'
         msg.num_robots = int(present.size)
-        msg.strategy = self.strategy
-        msg.delta_star = float(delta_star(max(2, present.size)))
-        if present.size >= 2:
-            poses = poses_from_fields(fields)
-            m = compute_metrics(poses, self.params)
-            msg.kappa, msg.delta, msg.delta_tilde = m.kappa, m.delta, m.delta_tilde
-            msg.eta, msg.min_distance = m.eta, m.min_distance
-            msg.collisions = int(m.collisions)
-            law = decide(self.strategy, poses, self.params, target=self.target)
-            applied = sigma[present]
-            msg.v = float(law.v)
-            # sum_i sigma_i g_i, as the core computes it; NaN for sa (no Lyapunov function).
-            msg.v_dot = (float('nan') if self.strategy == 'sa'
-                         else float(np.where(applied, law.g, 0.0).sum()))
-        else:
-            for name in ('kappa', 'delta', 'delta_tilde', 'eta', 'v', 'v_dot', 'min_distance'):
-                setattr(msg, name, float('nan'))
+        msg.strategy = decision.strategy
+        msg.delta_star = float(delta_star(present.size))
+        m = compute_metrics(poses_from_fields(fields), self.params)
+        msg.kappa, msg.delta, msg.delta_tilde = m.kappa, m.delta, m.delta_tilde
+        msg.eta, msg.min_distance = m.eta, m.min_distance
+        msg.collisions = int(m.collisions)
+        msg.v, msg.v_dot = decision.v, decision.v_dot
         data = serialize_message(msg)
         self._metrics_pub.publish(data)
         if self.bag is not None:
@@ -290,8 +278,8 @@ class MetricsNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_clf_controller metrics_node``."""
-    return run_node(MetricsNode, package='swarm_clf_controller', name='metrics_node',
-                    doc=__doc__, specs={**swarm_param_specs(), **NODE_SPECS}, args=args)
+    return run_node(MetricsNode, package='swarm_clf_controller', name=NODE_NAME,
+                    doc=__doc__, specs=node_specs(NODE_NAME), args=args)
 
 
 if __name__ == '__main__':

@@ -17,7 +17,7 @@
 A synthetic run moves N robots a little towards their centroid at every step of T, and
 records what the node graph would: /swarm/simulator_info, /clock, every pose, every mode
 bit, the switching string and the metrics. The metrics are those of the core modules
-(swarm_clf_controller.metrics and .strategies), computed from the poses as the bag carries
+(swarm_core.metrics and .strategies), computed from the poses as the bag carries
 them, so a recompute from the recorded poses must agree with them.
 """
 
@@ -31,9 +31,9 @@ import time
 
 import numpy as np
 from swarm_clf_controller.bag_io import BagWriter, make_typestore
-from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.geometry import transmit_poses, yaw_to_quaternion
-from swarm_kinematic_sim.params import SwarmParams
+from swarm_core.geometry import transmit_poses, yaw_to_quaternion
+from swarm_core.params import SwarmParams
+from swarm_ros import topics
 
 T_NS = 33_000_000
 _TYPESTORE = None
@@ -81,8 +81,8 @@ def make_poses(n: int, steps: int, seed: int) -> np.ndarray:
 def core_metrics(poses: np.ndarray, modes: np.ndarray, strategy: str,
                  params: SwarmParams) -> dict:
     """Return the metrics message fields the metrics node would publish."""
-    from swarm_clf_controller.metrics import compute_metrics
-    from swarm_clf_controller.strategies import decide
+    from swarm_core.metrics import compute_metrics
+    from swarm_core.strategies import decide
     m = compute_metrics(poses, params)
     law = decide(strategy, poses, params)
     return {'kappa': float(m.kappa), 'delta': float(m.delta),
@@ -159,7 +159,7 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
                         x=qx[k, i], y=qy[k, i], z=qz[k, i], w=qw[k, i])))
             put(topics.pose_topic(i), t, msg, topics.POSE_TYPE)
         if use_core:
-            from swarm_clf_controller.strategies import decide
+            from swarm_core.strategies import decide
             law = decide(strategy, sent[k], params)
             modes[k] = law.sigma
             g[k] = law.g
@@ -170,13 +170,6 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
             stale[k, stale_robot] = True
             modes[k, stale_robot] = False
             g[k, stale_robot] = np.nan
-        msg = T[topics.SWITCHING_STRING_TYPE](
-            header=Header(stamp=stamp, frame_id=''), modes=modes[k].copy(), g=g[k].copy(),
-            stale=np.nonzero(stale[k])[0].astype(np.uint32), compute_time=compute_time[k])
-        put(topics.SWITCHING_STRING_TOPIC, t, msg, topics.SWITCHING_STRING_TYPE)
-        for i in range(n):
-            put(topics.mode_topic(i), t, T[topics.MODE_TYPE](data=bool(modes[k, i])),
-                topics.MODE_TYPE)
         if use_core:
             values = core_metrics(sent[k], modes[k], strategy, params)
         else:
@@ -184,6 +177,14 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
                       'delta_tilde': rng.uniform(1, 20), 'eta': rng.uniform(0, 100),
                       'delta_star': 4.83, 'v': rng.uniform(), 'v_dot': -rng.uniform(),
                       'min_distance': rng.uniform(0.1, 1), 'collisions': 0}
+        msg = T[topics.SWITCHING_STRING_TYPE](
+            header=Header(stamp=stamp, frame_id=''), strategy=strategy,
+            modes=modes[k].copy(), g=g[k].copy(), v=values['v'], v_dot=values['v_dot'],
+            stale=np.nonzero(stale[k])[0].astype(np.uint32), compute_time=compute_time[k])
+        put(topics.SWITCHING_STRING_TOPIC, t, msg, topics.SWITCHING_STRING_TYPE)
+        for i in range(n):
+            put(topics.mode_topic(i), t, T[topics.MODE_TYPE](data=bool(modes[k, i])),
+                topics.MODE_TYPE)
         for name, value in values.items():
             metrics[name][k] = value
         if tamper is not None and tamper[0] == k:

@@ -25,8 +25,8 @@ import numpy as np
 import pytest
 from swarm_clf_controller import analysis
 from swarm_clf_controller.bag_io import read_run
-from swarm_clf_controller.metrics import compute_metrics
-from swarm_kinematic_sim.params import SwarmParams
+from swarm_core.metrics import compute_metrics
+from swarm_core.params import SwarmParams
 
 
 def _strict_json(text):
@@ -43,7 +43,8 @@ def test_recorded_metrics_match_their_recompute(tmp_path):
         assert check.compared == 15 and check.unmatched == 0
         assert check.mismatches == (), check.describe()
         assert check.ok
-        assert ('v_dot' in check.fields) == (strategy != 'sa')
+        # V and V-dot too: the recorder copies them from the decision (NaN for sa).
+        assert check.fields == analysis.CHECK_FIELDS and 'v_dot' in check.fields
 
 
 @pytest.mark.parametrize('field', ['delta', 'kappa', 'v_dot', 'collisions'])

@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 from collections import defaultdict
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -24,14 +25,17 @@ import subprocess
 import sys
 
 from bag_helpers import shared_typestore as typestore, T_NS, write_run
+from mcap.reader import make_reader
 from mcap.records import Chunk
 from mcap.stream_reader import StreamReader
+from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
+from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from swarm_clf_controller import bag_io
 from swarm_clf_controller.bag_io import BagError, BagWriter, iter_raw_messages, read_run
-from swarm_kinematic_sim import topics
+from swarm_ros import topics
 import yaml
 
 
@@ -44,6 +48,35 @@ def _by_topic(messages):
 
 def _mcap(path: Path) -> Path:
     return path / f'{path.name}.mcap'
+
+
+def _messages_on_disk(path: Path) -> int:
+    """Return how many messages an .mcap file still being written holds on disk."""
+    count = 0
+    with path.open('rb') as f:
+        try:
+            for record in StreamReader(f).records:
+                count += type(record).__name__ == 'Message'
+        except Exception:  # noqa: BLE001 (the file is still open: no footer yet)
+            pass
+    return count
+
+
+def _same_message(ours, theirs) -> bool:
+    """Return True if a rosbags message and an mcap_ros2 one hold the same values."""
+    if dataclasses.is_dataclass(ours):
+        return all(_same_message(getattr(ours, f.name), getattr(theirs, f.name))
+                   for f in dataclasses.fields(ours) if not f.name.startswith('__'))
+    if isinstance(ours, np.ndarray):
+        return np.array_equal(ours, np.asarray(theirs), equal_nan=ours.dtype.kind == 'f')
+    if isinstance(ours, float) and math.isnan(ours):
+        return math.isnan(theirs)
+    return ours == theirs
+
+
+def _mode_bytes():
+    ts = typestore()
+    return ts.serialize_cdr(ts.types[topics.MODE_TYPE](data=True), topics.MODE_TYPE)
 
 
 # -- type store ---------------------------------------------------------------------
@@ -78,24 +111,6 @@ def test_rclpy_serialized_messages_decode_with_the_typestore():
                                       topics.METRICS_TYPE)
     assert (out.num_robots, out.strategy, out.kappa, out.delta, out.collisions) == \
         (6, 'sa', 0.5, 197.4, 3)
-
-
-def test_decode_pose_cdr_agrees_with_the_deserializer():
-    ts = typestore()
-    T = ts.types
-    for frame in ('', 'w', 'world', 'map_frame_7', 'x' * 13):
-        msg = T[topics.POSE_TYPE](
-            header=T['std_msgs/msg/Header'](
-                stamp=T['builtin_interfaces/msg/Time'](sec=12, nanosec=345), frame_id=frame),
-            pose=T['geometry_msgs/msg/Pose'](
-                position=T['geometry_msgs/msg/Point'](x=1.25, y=-3.5, z=0.125),
-                orientation=T['geometry_msgs/msg/Quaternion'](x=0.1, y=0.2, z=0.3, w=0.9)))
-        raw = ts.serialize_cdr(msg, topics.POSE_TYPE)
-        assert bag_io.decode_pose_cdr(raw) == (12 * 10**9 + 345,
-                                               (1.25, -3.5, 0.125, 0.1, 0.2, 0.3, 0.9))
-    big_endian = ts.serialize_cdr(msg, topics.POSE_TYPE, little_endian=False)
-    assert bag_io.decode_pose_cdr(big_endian) is None
-    assert bag_io.decode_pose_cdr(raw[:30]) is None
 
 
 # -- writing and the bag layout ----------------------------------------------------------
@@ -204,7 +219,6 @@ def test_small_chunks_reach_the_disk_while_writing(tmp_path):
     run = write_run(tmp_path / 'run', n=3, steps=40, use_core=False, chunk_bytes=2048,
                     close=False)
     writer = run.writer
-    assert writer.chunk_control
     assert 0 < writer.messages_flushed <= writer.messages_written
     chunks = messages = 0
     with _mcap(run.path).open('rb') as f:
@@ -239,6 +253,137 @@ def test_chunk_period_closes_chunks_by_log_time(tmp_path):
     with _mcap(tmp_path / 'a').open('rb') as f:
         chunks = sum(isinstance(r, Chunk) for r in StreamReader(f, emit_chunks=True).records)
     assert chunks == 4  # run_info, [0..10], [11..21], [22..24]
+
+
+def test_chunk_period_flushes_to_disk_before_close(tmp_path):
+    raw = _mode_bytes()
+    bag = BagWriter(tmp_path / 'a', run_info={}, typestore=typestore(), chunk_bytes=1 << 30,
+                    chunk_period_ns=10**9)
+    bag.add_topic('/m', topics.MODE_TYPE)
+    for k in range(5):
+        bag.write('/m', k * 10**8, raw)  # 0 .. 0.4 s: less than a period
+    assert bag.messages_written == 6 and bag.messages_flushed == 1  # run_info only
+    assert _messages_on_disk(_mcap(bag.path)) == 1
+    bag.write('/m', 10**9, raw)  # the chunk now spans 1 s
+    assert bag.messages_flushed == bag.messages_written == 7
+    assert _messages_on_disk(_mcap(bag.path)) == 7
+    bag.write('/m', 11 * 10**8, raw)
+    assert bag.messages_flushed == 7
+    assert not (bag.path / 'metadata.yaml').exists()
+    bag.close()
+    assert bag.messages_flushed == 8
+    read, warnings = iter_raw_messages(tmp_path / 'a')
+    assert warnings == ()
+    assert [m.t_ns for m in read] == [0, 0, 10**8, 2 * 10**8, 3 * 10**8, 4 * 10**8, 10**9,
+                                      11 * 10**8]
+
+
+def test_rosbags_and_the_mcap_library_read_the_same_bag(tmp_path):
+    run = write_run(tmp_path / 'run', n=3, steps=6, use_core=False, stale_robot=1,
+                    chunk_bytes=2048)
+    ts = typestore()
+    with AnyReader([run.path]) as reader:
+        ours = sorted((conn.topic, conn.msgtype, t_ns, bytes(raw))
+                      for conn, t_ns, raw in reader.messages())
+        digests = {conn.topic: conn.digest for conn in reader.connections}
+        assert reader.duration == run.stamps_ns[-1] + 1
+    assert len(ours) == len(run.messages) + 1
+    with _mcap(run.path).open('rb') as f:
+        reader = make_reader(f, validate_crcs=True, decoder_factories=[DecoderFactory()])
+        assert reader.get_header().profile == 'ros2'
+        summary = reader.get_summary()
+        assert summary is not None and summary.statistics.message_count == len(ours)
+        assert len(summary.chunk_indexes) >= 3
+        assert {c.compression for c in summary.chunk_indexes} == {''}
+        theirs = []
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            assert schema.encoding == 'ros2msg' and channel.message_encoding == 'cdr'
+            theirs.append((channel.topic, schema.name, message.log_time, bytes(message.data)))
+            assert _same_message(ts.deserialize_cdr(message.data, schema.name), decoded), \
+                channel.topic
+    assert sorted(theirs) == ours
+    assert {name for name, *_ in theirs} == set(digests)
+    for channel in summary.channels.values():
+        msgtype = summary.schemas[channel.schema_id].name
+        assert channel.metadata['topic_type_hash'] == ts.hash_rihs01(msgtype)
+        assert digests[channel.topic] == ts.hash_rihs01(msgtype)
+        assert channel.metadata['offered_qos_profiles'] == '[]'
+
+
+def test_metadata_yaml_is_rosbag2_version_9(tmp_path):
+    raw = _mode_bytes()
+    info = {'strategy': 'sa', 'num_robots': 1}
+    with BagWriter(tmp_path / 'bag', run_info=info, typestore=typestore()) as bag:
+        bag.add_topic('/a', topics.MODE_TYPE)
+        bag.add_topic('/b', topics.MODE_TYPE)
+        bag.write('/a', 7 * 10**9, raw)  # run_info gets this log time
+        bag.write('/b', 3 * 10**9, raw)  # the earliest
+        bag.write('/a', 9 * 10**9, raw)
+        bag.update_run_info({'seed': 4})
+    text = (tmp_path / 'bag' / 'metadata.yaml').read_text()
+    assert '&' not in text  # no YAML anchors and aliases
+    doc = yaml.safe_load(text)['rosbag2_bagfile_information']
+    assert list(doc) == ['version', 'storage_identifier', 'duration', 'starting_time',
+                         'message_count', 'topics_with_message_count',
+                         'compression_format', 'compression_mode', 'relative_file_paths',
+                         'files', 'custom_data', 'ros_distro']
+    assert doc['version'] == 9 and doc['storage_identifier'] == 'mcap'
+    assert doc['starting_time'] == {'nanoseconds_since_epoch': 3 * 10**9}
+    assert doc['duration'] == {'nanoseconds': 6 * 10**9}
+    assert doc['message_count'] == 4
+    counts = {t['topic_metadata']['name']: t['message_count']
+              for t in doc['topics_with_message_count']}
+    assert counts == {bag_io.RUN_INFO_TOPIC: 1, '/a': 2, '/b': 1}
+    ts = typestore()
+    for topic in doc['topics_with_message_count']:
+        meta_topic = topic['topic_metadata']
+        assert meta_topic['serialization_format'] == 'cdr'
+        assert meta_topic['offered_qos_profiles'] == []
+        assert meta_topic['type_description_hash'] == ts.hash_rihs01(meta_topic['type'])
+    assert doc['compression_format'] == '' and doc['compression_mode'] == ''
+    assert doc['relative_file_paths'] == ['bag.mcap']
+    assert doc['files'] == [{'path': 'bag.mcap',
+                             'starting_time': {'nanoseconds_since_epoch': 3 * 10**9},
+                             'duration': {'nanoseconds': 6 * 10**9}, 'message_count': 4}]
+    assert json.loads(doc['custom_data'][bag_io.CUSTOM_DATA_KEY]) == {**info, 'seed': 4}
+    assert doc['custom_data'][bag_io.FORMAT_KEY] == bag_io.BAG_FORMAT
+    assert doc['ros_distro'] == 'jazzy'
+    with _mcap(tmp_path / 'bag').open('rb') as f:
+        records = [m for m in make_reader(f).iter_metadata() if m.name == 'rosbag2']
+    assert len(records) == 1
+    assert yaml.safe_load(records[0].metadata['serialized_metadata']) == doc
+    read, _ = iter_raw_messages(tmp_path / 'bag')
+    assert [(m.topic, m.t_ns) for m in read] == [
+        ('/b', 3 * 10**9), (bag_io.RUN_INFO_TOPIC, 7 * 10**9), ('/a', 7 * 10**9),
+        ('/a', 9 * 10**9)]
+
+
+def test_offered_qos_profiles_are_recorded_per_topic(tmp_path):
+    profile = {'history': 'keep_last', 'depth': 10, 'reliability': 'reliable',
+               'durability': 'transient_local', 'deadline': {'sec': 0, 'nsec': 0},
+               'lifespan': {'sec': 0, 'nsec': 0}, 'liveliness': 'automatic',
+               'liveliness_lease_duration': {'sec': 0, 'nsec': 0},
+               'avoid_ros_namespace_conventions': False}
+    text = yaml.safe_dump([profile], sort_keys=False)
+    ts = typestore()
+    with BagWriter(tmp_path / 'bag', run_info={}, typestore=ts) as bag:
+        with pytest.raises(BagError, match=r'bag: offered_qos_profiles of /m .*YAML list'):
+            bag.add_topic('/m', topics.MODE_TYPE, offered_qos_profiles='depth: 10')
+        with pytest.raises(BagError, match='is not YAML'):
+            bag.add_topic('/m', topics.MODE_TYPE, offered_qos_profiles='[: bad')
+        assert '/m' not in bag.topics
+        bag.add_topic('/m', topics.MODE_TYPE, offered_qos_profiles=text)
+        bag.write('/m', 1, _mode_bytes())
+    meta = yaml.safe_load((tmp_path / 'bag' / 'metadata.yaml').read_text())
+    by_name = {t['topic_metadata']['name']: t['topic_metadata']
+               for t in meta['rosbag2_bagfile_information']['topics_with_message_count']}
+    assert by_name['/m']['offered_qos_profiles'] == [profile]
+    with AnyReader([tmp_path / 'bag']) as reader:
+        conn = next(c for c in reader.connections if c.topic == '/m')
+        (qos,) = conn.ext.offered_qos_profiles
+        assert (qos.depth, qos.reliability.name, qos.durability.name) == \
+            (10, 'RELIABLE', 'TRANSIENT_LOCAL')
+        assert [t for c, t, _ in reader.messages() if c.topic == '/m'] == [1]
 
 
 # -- reading damaged and foreign bags ----------------------------------------------------

@@ -12,11 +12,17 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Tests of replay_node: the pure schedule maths, and an in-process replay."""
+"""Tests of the replay: the pure schedule, the node in-process, and its entry point."""
 
 from __future__ import annotations
 
 from collections import defaultdict
+from pathlib import Path
+import queue
+import signal
+import subprocess
+import sys
+import threading
 import time
 
 from bag_helpers import shared_typestore, T_NS, write_run
@@ -27,12 +33,12 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_clf_controller import replay_node
+from swarm_clf_controller import replay_node, replay_schedule
 from swarm_clf_controller.bag_io import iter_raw_messages, RawMessage, RUN_INFO_TOPIC
-from swarm_clf_controller.replay_node import (build_schedule, Player, ReplayError,
-                                              select_topics)
-from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
+from swarm_clf_controller.replay_schedule import (build_schedule, Player, ReplayError,
+                                                  select_topics)
+from swarm_ros import topics, wiring
+from swarm_ros.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
 
 
 def _msgs(times_ns, topic='/a'):
@@ -139,6 +145,22 @@ def test_a_single_message_loop_does_not_spin():
     assert len(player.due(0.0105)) == 11  # one per millisecond at most
 
 
+def test_the_schedule_module_loads_no_ros():
+    code = ('import sys, swarm_clf_controller.replay_schedule; '
+            'print(sorted(m for m in sys.modules if m.split(".")[0] == "rclpy" '
+            'or m.split(".")[0].endswith(("_msgs", "_interfaces"))))')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         timeout=60, check=True).stdout
+    assert out.strip() == '[]'
+
+
+def test_the_schedule_rate_limit_is_the_parameter_range():
+    spec = wiring.node_specs('replay_node')['rate']
+    assert replay_schedule.MAX_RATE == wiring.MAX_REPLAY_RATE == spec.high
+    build_schedule(_msgs([0, 1]), rate=spec.low)
+    build_schedule(_msgs([0, 1]), rate=spec.high)
+
+
 def test_message_classes_and_qos():
     from geometry_msgs.msg import PoseStamped
     from swarm_interfaces.msg import SwarmMetrics
@@ -202,8 +224,8 @@ def test_replayed_bytes_equal_the_bags_in_order(tmp_path, context):
     try:
         total = sum(len(v) for v in expected.values())
         assert _spin_until(executor, lambda: sum(len(v) for v in got.values()) >= total)
-        assert node.finished.done() or _spin_until(executor, node.finished.done)
-        assert node.published == total
+        assert _spin_until(executor, lambda: node.done)
+        assert node.finished.result() == node.published == total
         assert dict(got) == dict(expected)  # the very bytes, in order, per topic
     finally:
         executor.shutdown()
@@ -238,6 +260,52 @@ def test_regex_and_offset_select_what_is_replayed(tmp_path, context):
         listener.destroy_node()
 
 
+def _graph_message_count(path):
+    """Return the number of messages of a bag that a default replay publishes."""
+    messages, _ = iter_raw_messages(path)
+    assert any(m.topic == RUN_INFO_TOPIC for m in messages)
+    return sum(m.topic != RUN_INFO_TOPIC for m in messages)
+
+
+def test_the_node_is_done_a_drain_time_after_the_last_message(tmp_path, context):
+    run = write_run(tmp_path / 'run', n=2, steps=4, use_core=False)
+    node = replay_node.ReplayNode(context=context, parameter_overrides=[
+        Parameter('bag', value=str(run.path)), Parameter('rate', value=20.0)])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        assert not node.done
+        assert _spin_until(executor, node.finished.done, timeout=10.0)
+        finished_at = time.monotonic()
+        assert not node.done  # subscribers still get their time to take the last ones
+        assert node.published == len(node.schedule) == _graph_message_count(run.path)
+        assert _spin_until(executor, lambda: node.done, timeout=10.0)
+        waited = time.monotonic() - finished_at
+        assert replay_node.DRAIN_S - 0.05 <= waited < replay_node.DRAIN_S + 1.0
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+
+
+def test_a_looping_node_is_never_done(tmp_path, context):
+    run = write_run(tmp_path / 'run', n=2, steps=3, use_core=False)
+    node = replay_node.ReplayNode(context=context, parameter_overrides=[
+        Parameter('bag', value=str(run.path)), Parameter('rate', value=50.0),
+        Parameter('loop', value=True)])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(node)
+    try:
+        assert _spin_until(executor, lambda: node.player.passes >= 3, timeout=10.0)
+        deadline = time.monotonic() + replay_node.DRAIN_S + 0.2
+        while time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.02)
+        assert not node.done and not node.finished.done()
+        assert node.published >= 3 * len(node.schedule)
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+
+
 def _by_topic_of(messages):
     out = defaultdict(list)
     for topic, _t, data in messages:
@@ -257,15 +325,105 @@ def test_bad_parameters_are_refused(tmp_path, context):
             Parameter('bag', value=str(run.path)), Parameter('topics', value=['/x'])])
 
 
-def test_main_replays_a_bag_and_reports_bad_input(tmp_path, capsys):
-    run = write_run(tmp_path / 'run', n=2, steps=3, use_core=False)
-    assert replay_node.main(['replay_node', str(run.path), '--rate', '100']) == 0
-    assert replay_node.main(['replay_node', str(tmp_path / 'missing')]) == 1
-    err = capsys.readouterr().err
-    assert 'replay_node: error:' in err and 'does not exist' in err
-    assert 'Traceback' not in err
+# -- the entry point --------------------------------------------------------------------
+
+
+@pytest.fixture
+def keep_signal_handlers():
+    """Restore the SIGINT/SIGTERM handlers that an in-process main() replaces."""
+    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    for signum, handler in saved.items():
+        signal.signal(signum, handler)
+
+
+def test_main_help_lists_every_parameter(capsys):
     assert replay_node.main(['replay_node', '--help']) == 0
-    assert 'recorded timing, as raw CDR' in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert out.startswith('usage: ros2 run swarm_clf_controller replay_node [--ros-args')
+    assert 'publish a recorded bag back onto the graph' in out
+    for name, spec in wiring.node_specs('replay_node').items():
+        assert f'\n  {name} = ' in out and spec.description in out
+    assert 'rate = 1.0 range [0.001, 1000] (read-only)' in out
+
+
+@pytest.mark.parametrize('params, reason', [
+    (None, 'parameter bag is empty'),
+    ({'bag': '{tmp}/missing'}, 'no such bag (the path does not exist)'),
+    ({'rate': 0.0}, 'Invalid parameter value (0.0)'),
+    ({'rate': 5000.0}, 'Invalid parameter value (5000.0)'),
+    ({'rate': 2}, "expecting type 'DOUBLE'"),
+    ({'topic_regex': '('}, 'invalid topic_regex'),
+    ({'topics': ['/nope']}, 'topic(s) not in the bag: /nope'),
+    ({'start_offset': 100.0}, 'past the end'),
+])
+def test_main_a_bad_start_exits_2_with_the_reason(
+        tmp_path, capsys, keep_signal_handlers, params, reason):
+    run = write_run(tmp_path / 'run', n=2, steps=3, use_core=False)
+    values = {} if params is None else {'bag': str(run.path), **params}
+    values = {k: v.format(tmp=tmp_path) if isinstance(v, str) else v
+              for k, v in values.items()}
+    argv = ['replay_node', '--ros-args', *wiring.ros_arguments('replay_node', values)]
+    assert replay_node.main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('replay_node: ') and err.count('\n') == 1, err
+    assert reason in err
+    assert 'Traceback' not in err
+
+
+def _installed(values):
+    """Return the command line of the installed executable with these parameters."""
+    from ament_index_python.packages import get_package_prefix
+    exe = Path(get_package_prefix('swarm_clf_controller')) / 'lib' / 'swarm_clf_controller'
+    return [str(exe / 'replay_node'), '--ros-args', *wiring.ros_arguments('replay_node', values)]
+
+
+def test_installed_executable_replays_to_the_end_and_exits_0(tmp_path):
+    run = write_run(tmp_path / 'run', n=2, steps=5, use_core=False)
+    proc = subprocess.run(_installed({'bag': str(run.path), 'rate': 10.0}),
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert f'replay done: {_graph_message_count(run.path)} messages' in proc.stderr
+    assert 'Traceback' not in proc.stderr
+
+
+def test_installed_executable_a_bad_start_is_one_line_and_exit_2(tmp_path):
+    proc = subprocess.run(_installed({'bag': str(tmp_path / 'missing.mcap')}),
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stderr.splitlines() == [
+        f'replay_node: {tmp_path}/missing.mcap: no such bag (the path does not exist)']
+
+
+def test_installed_executable_stops_cleanly_on_sigint(tmp_path):
+    run = write_run(tmp_path / 'run', n=2, steps=3, use_core=False)
+    proc = subprocess.Popen(_installed({'bag': str(run.path), 'loop': True}),
+                            stderr=subprocess.PIPE, text=True)
+    lines: queue.Queue[str] = queue.Queue()
+    reader = threading.Thread(target=lambda: [lines.put(x) for x in proc.stderr],
+                              daemon=True)
+    reader.start()
+    try:
+        deadline = time.monotonic() + 30.0
+        seen = []
+        while not any('replaying' in x for x in seen) and time.monotonic() < deadline:
+            try:
+                seen.append(lines.get(timeout=0.5))
+            except queue.Empty:
+                assert proc.poll() is None, ''.join(seen)
+        assert any('replaying' in x for x in seen), ''.join(seen)
+        time.sleep(0.3)
+        assert proc.poll() is None  # a loop goes on until stopped
+        proc.send_signal(signal.SIGINT)
+        assert proc.wait(timeout=10) == 0
+        reader.join(timeout=5)
+        while not lines.empty():
+            seen.append(lines.get())
+        assert 'Traceback' not in ''.join(seen)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
 
 
 def test_replayed_poses_drive_a_fresh_controller_to_the_recorded_modes(tmp_path, context):

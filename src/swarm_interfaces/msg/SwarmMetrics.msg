@@ -8,7 +8,8 @@ std_msgs/Header header
 # Number of robots N in the swarm [count].
 uint32 num_robots
 
-# Control law whose V and V-dot are reported: "clf", "clf_ca", "clf_track" or "sa".
+# Strategy of the controller's decision at this step (from its SwitchingString):
+# "clf", "clf_ca", "clf_track" or "sa".
 string strategy
 
 # Cluster ratio kappa = N_c / N, eq. 26; robots closer than 4 r are adjacent
@@ -27,12 +28,14 @@ float64 eta
 # Optimal dispersion delta*(N) of N unit-diameter pennies [dimensionless].
 float64 delta_star
 
-# Control Lyapunov function V of the strategy, eq. 8, 14, 19 or 24; NaN for "sa".
+# V as the controller computed it for this step (SwitchingString.v): eq. 8, 14, 19 or
+# 24; NaN for "sa".
 # Unit: m^2 for eq. 8 and 14; eq. 19 adds m^2 terms for pairs at d >= d_bar and
 # dimensionless terms for pairs at d < d_bar.
 float64 v
 
-# V-dot = sum_i sigma_i g_i under the applied switching string; NaN for "sa".
+# V-dot = sum_i sigma_i g_i as the controller computed it (SwitchingString.v_dot);
+# NaN for "sa".
 # Unit: the unit of V per second.
 float64 v_dot
 

@@ -4,6 +4,9 @@
 # stamp: sample time of the poses the decision was computed from. frame_id: unused.
 std_msgs/Header header
 
+# Strategy that made this decision: "clf", "clf_ca", "clf_track" or "sa".
+string strategy
+
 # sigma_i for robot i = 0 .. N-1: false = mode 0 (rotate in place),
 # true = mode 1 (roto-translate on a circle) [bit].
 bool[] modes
@@ -12,6 +15,16 @@ bool[] modes
 # the sign rule tested. NaN for robots not decided (stale pose) and for "sa".
 # Unit: the unit of V per second.
 float64[] g
+
+# Control Lyapunov function V of the strategy at these poses, over the robots decided
+# (eq. 8, 14, 19 or 24); NaN for "sa" and when no decision could be made.
+# Unit: as in SwarmMetrics.v.
+float64 v
+
+# V-dot = sum_i sigma_i g_i under this string (eq. 25, the value the controller
+# minimised); NaN for "sa" and when no decision could be made.
+# Unit: the unit of V per second.
+float64 v_dot
 
 # Indices of the robots whose pose was missing or older than the timeout at this
 # decision; they were sent mode 0.

@@ -12,4 +12,4 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Kinematic simulator of two-mode unicycle robots and the shared pure robot model."""
+"""Kinematic simulator node of N two-mode unicycle robots."""

@@ -32,58 +32,32 @@ import time
 
 from geometry_msgs.msg import PoseStamped
 import numpy as np
-from rcl_interfaces.msg import ParameterType
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Bool, String
+from swarm_core.dynamics import step
+from swarm_core.initial import closest_pair, random_poses
+from swarm_core.params import SwarmClfError, validate_poses
 from swarm_interfaces.msg import SwitchingString
+from swarm_ros import topics
+from swarm_ros.messages import ns_from_time, pose_messages, time_from_ns
+from swarm_ros.node_main import run_node
+from swarm_ros.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
+from swarm_ros.ros_params import declare, install_guard
+from swarm_ros.wiring import node_specs, robot_params
 
-from swarm_kinematic_sim import topics
-from swarm_kinematic_sim.dynamics import step
-from swarm_kinematic_sim.initial import closest_pair, random_poses
-from swarm_kinematic_sim.messages import ns_from_time, pose_messages, time_from_ns
-from swarm_kinematic_sim.node_main import run_node
-from swarm_kinematic_sim.params import SwarmClfError, validate_poses
-from swarm_kinematic_sim.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
-from swarm_kinematic_sim.ros_params import (declare, install_guard, Spec, swarm_param_specs,
-                                            swarm_params_from, SWARM_SPECS)
-
-TIMING_MODES = ('lockstep', 'realtime')
-
-NODE_SPECS = {
-    **SWARM_SPECS,
-    'seed': Spec(1, 'Seed of the random initial poses', 0, 2**31 - 1, read_only=True),
-    'initial_poses': Spec(
-        None, 'Explicit initial poses [x0, y0, theta0, x1, ...] in m, m, rad (3 N values); '
-        'empty: random poses from seed', read_only=True,
-        array_type=ParameterType.PARAMETER_DOUBLE_ARRAY),
-    'arena_width': Spec(3.2, 'Width of the initial-position rectangle [m]', 0.0, 1e4,
-                        read_only=True),
-    'arena_height': Spec(2.0, 'Height of the initial-position rectangle [m]', 0.0, 1e4,
-                         read_only=True),
-    'timing_mode': Spec('lockstep', 'Timing: lockstep (as fast as the controller answers, '
-                        'with /clock) or realtime (wall-clock timer at T)',
-                        choices=TIMING_MODES, read_only=True),
-    'duration': Spec(40.0, 'Simulated time to run before the node exits [s]; 0 = forever',
-                     0.0, 1e7),
-    'min_subscribers': Spec(1, 'Lockstep: subscribers each pose topic needs before step 0 '
-                            '(e.g. 2 for controller and recorder)', 0, 100),
-    'start_delay': Spec(0.25, 'Lockstep: wall time between the graph being matched and step 0, '
-                        'so that the remote side of discovery settles too [s]', 0.0, 60.0),
-    'resend_period': Spec(0.5, 'Lockstep: wall time after which an unanswered step is '
-                          'published again [s]', 0.01, 60.0),
-}
+NODE_NAME = 'simulator_node'
 
 
 class SimulatorNode(Node):
     """Integrates the swarm and publishes poses; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
-        super().__init__('simulator_node', **kwargs)
-        self._specs = {**swarm_param_specs(read_only=True), **NODE_SPECS}
+        super().__init__(NODE_NAME, **kwargs)
+        self._specs = node_specs(NODE_NAME)
         self._values = declare(self, self._specs)
-        self.params = swarm_params_from(self._values)
+        self.params = robot_params(self._values)
         install_guard(self, self._specs, self._values, self._apply)
         v = self._values
         n = v['num_robots']
@@ -153,7 +127,7 @@ class SimulatorNode(Node):
         }
 
     def _apply(self, candidate: dict) -> None:
-        self.params = swarm_params_from(candidate)
+        self.params = robot_params(candidate)
 
     @property
     def final_step(self) -> int | None:
@@ -243,9 +217,8 @@ class SimulatorNode(Node):
 
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_kinematic_sim simulator_node``."""
-    specs = {**swarm_param_specs(read_only=True), **NODE_SPECS}
-    return run_node(SimulatorNode, package='swarm_kinematic_sim', name='simulator_node',
-                    doc=__doc__, specs=specs, args=args)
+    return run_node(SimulatorNode, package='swarm_kinematic_sim', name=NODE_NAME,
+                    doc=__doc__, specs=node_specs(NODE_NAME), args=args)
 
 
 if __name__ == '__main__':

@@ -1,0 +1,312 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The switched-CLF aggregation laws of the paper (eq. 8-25), as pure NumPy.
+
+Only positions enter V. Mode 0 does not move a robot's centre and mode 1 moves it with
+velocity v_t e_i, where e_i = (cos theta_i, sin theta_i) and v_t = (v_r1 + v_l1) / 2
+(negative with Table 1: mode 1 drives backwards). So V-dot is linear in the switching
+string,
+
+    V-dot = sum_i sigma_i g_i,   g_i = v_t (dV/dp_i) . e_i,
+
+and the argmin of eq. 25 over all 2^N strings is the per-robot sign test of eq. 12:
+sigma_i = 1 iff g_i < 0 (a tie g_i = 0 gives mode 0). No law ever enumerates strings.
+
+Laws (each optionally plus the tracking term of a target p_o, eq. 14-16 and 24):
+
+- plain aggregation, eq. 8-13: V = 1/2 sum_{i<k} d_ik^2 = N/2 sum_i |p_i - p_bar|^2, so
+  g_i = v_t N (p_i - p_bar) . e_i, computed in O(N);
+- collision avoidance, eq. 17-23: V = sum_{i<k} phi(d_ik) with
+  phi(d) = (d - d_bar)^2 / 2 for d >= d_bar and (d - d_bar)^2 / (2 (d - d_min)^2) for
+  d < d_bar (the weight W^alpha of eq. 21), so phi'(d) = d - d_bar, respectively
+  (d - d_bar)(d_bar - d_min) / (d - d_min)^3, and
+  g_i = v_t sum_k phi'(d_ik) / d_ik (p_i - p_k) . e_i. The weight of the pair (i, k)
+  uses d_ik (eq. 23 misprints it as d_ij). O(N^2) time, evaluated in blocks of rows so
+  that no N x N array is ever allocated for large N;
+- tracking: V += 1/2 sum_i |p_i - p_o|^2, g_i += h_i = v_t (p_i - p_o) . e_i.
+
+V is C^1 at d = d_bar (phi = phi' = 0 on both sides). It has a pole at d = d_min; the
+barrier only repels while d > d_min (for d < d_min the paper's weight attracts), so the
+law relies on pairs never jumping below d_min within one period.
+
+Units: positions in m, V in m^2 (the barrier branch of the collision-avoidance V is
+dimensionless, as the paper's W^alpha makes it), g and V-dot in V's unit per second.
+"""
+
+from __future__ import annotations
+
+from typing import Iterator, NamedTuple
+
+import numpy as np
+from swarm_core.params import SwarmClfError, SwarmParams, validate_poses, validate_target
+
+__all__ = [
+    'BLOCK_ELEMENTS',
+    'KINDS',
+    'LawResult',
+    'block_rows',
+    'collision_avoidance_law',
+    'lyapunov',
+    'pair_potential',
+    'plain_law',
+    'row_blocks',
+    'sign_rule',
+]
+
+#: Kinds of V accepted by `lyapunov` (the CLF strategies of `strategies.STRATEGIES`).
+KINDS = ('clf', 'clf_ca', 'clf_track')
+
+#: Target number of elements of one block of pair temporaries (B x rows x N): 2**18
+#: float64 values are 2 MiB, and a block holds about ten such arrays.
+BLOCK_ELEMENTS = 2 ** 18
+
+
+class LawResult(NamedTuple):
+    """Outcome of a switching law at one state.
+
+    Attributes:
+        g: Coefficients g_i of sigma_i in V-dot, float64 (N,) or (B, N).
+        sigma: Switching string, bool (N,) or (B, N); True = mode 1.
+        v: Value of the CLF V, float (or (B,) array for a batch).
+        v_dot: V-dot = sum_i sigma_i g_i <= 0, float (or (B,) array).
+
+    """
+
+    g: np.ndarray
+    sigma: np.ndarray
+    v: float | np.ndarray
+    v_dot: float | np.ndarray
+
+
+def sign_rule(g: np.ndarray) -> np.ndarray:
+    """Switching string of eq. 12: mode 1 iff g_i < 0 (g_i >= 0 or NaN gives mode 0).
+
+    Because V-dot = sum_i sigma_i g_i is linear in sigma, this is the argmin of eq. 25
+    over all 2^N strings (unique up to robots with g_i = 0, which take mode 0).
+
+    Args:
+        g: Coefficients g_i, any shape.
+
+    Returns:
+        bool array of the shape of g.
+
+    """
+    return np.asarray(g) < 0.0
+
+
+def _finish(g: np.ndarray, v: np.ndarray) -> LawResult:
+    """Apply the sign rule and package a LawResult (scalars for a single run)."""
+    sigma = sign_rule(g)
+    v_dot = np.where(sigma, g, 0.0).sum(axis=-1)
+    if np.ndim(v) == 0:
+        return LawResult(g, sigma, float(v), float(v_dot))
+    return LawResult(g, sigma, v, v_dot)
+
+
+def _tracking(p: np.ndarray, e: np.ndarray, target: np.ndarray | None,
+              v_t: float) -> tuple[np.ndarray | float, np.ndarray | float]:
+    """Tracking terms h (..., N) and 1/2 sum |p_i - p_o|^2 (...) of eq. 14-16."""
+    if target is None:
+        return 0.0, 0.0
+    q = p - target[..., None, :]
+    h = v_t * (q[..., 0] * e[..., 0] + q[..., 1] * e[..., 1])
+    return h, 0.5 * (q[..., 0] ** 2 + q[..., 1] ** 2).sum(axis=-1)
+
+
+def _setup(poses: object, target: object | None) -> tuple[np.ndarray, np.ndarray,
+                                                          np.ndarray | None]:
+    """Validate inputs and return positions (..., N, 2), headings (..., N, 2), target."""
+    poses = validate_poses(poses)
+    tgt = None if target is None else validate_target(target, poses.shape[:-2])
+    theta = poses[..., 2]
+    e = np.stack((np.cos(theta), np.sin(theta)), axis=-1)
+    return poses[..., :2], e, tgt
+
+
+def plain_law(poses: np.ndarray, params: SwarmParams,
+              target: np.ndarray | None = None) -> LawResult:
+    """Plain aggregation law, eq. 8-13 (and eq. 14-16 with a target), in O(N).
+
+    V = 1/2 sum_{i<k} d_ik^2 (+ 1/2 sum_i |p_i - p_o|^2) and
+    g_i = v_t N (p_i - p_bar) . e_i (+ v_t (p_i - p_o) . e_i).
+
+    Args:
+        poses: (N, 3) or (B, N, 3) poses [x, y, theta], m and rad.
+        params: Robot parameters (uses v_t1).
+        target: Optional target p_o, (2,) or (B, 2), m.
+
+    Returns:
+        LawResult; V in m^2, g and V-dot in m^2/s.
+
+    Raises:
+        SwarmClfError: For invalid poses or target.
+
+    """
+    p, e, tgt = _setup(poses, target)
+    n = p.shape[-2]
+    v_t = params.v_t1
+    dx = p[..., 0] - p[..., 0].mean(axis=-1, keepdims=True)
+    dy = p[..., 1] - p[..., 1].mean(axis=-1, keepdims=True)
+    g = (v_t * n) * (dx * e[..., 0] + dy * e[..., 1])
+    v = 0.5 * n * (dx * dx + dy * dy).sum(axis=-1)
+    h, vo = _tracking(p, e, tgt, v_t)
+    return _finish(g + h, v + vo)
+
+
+def pair_potential(d: np.ndarray, params: SwarmParams) -> tuple[np.ndarray, np.ndarray]:
+    """Pair term phi(d) of the collision-avoidance CLF (eq. 19-21) and its derivative.
+
+    phi(d) = (d - d_bar)^2 / 2 for d >= d_bar, (d - d_bar)^2 / (2 (d - d_min)^2) for
+    d < d_bar; phi'(d) = d - d_bar, respectively (d - d_bar)(d_bar - d_min) / (d - d_min)^3.
+
+    Args:
+        d: Distances, m, any shape (d = d_min gives inf or NaN).
+        params: Parameters (d_bar, d_min).
+
+    Returns:
+        (phi, dphi) arrays of the shape of d.
+
+    """
+    d = np.asarray(d, dtype=np.float64)
+    d_bar, d_min = params.d_bar, params.d_min
+    far = d >= d_bar
+    e = d - d_bar
+    with np.errstate(divide='ignore', invalid='ignore'):
+        w = 1.0 / (d - d_min)
+        ew = e * w
+        phi = np.where(far, 0.5 * e * e, 0.5 * ew * ew)
+        dphi = np.where(far, e, (d_bar - d_min) * ew * w * w)
+    return phi, dphi
+
+
+def row_blocks(n: int, rows: int) -> Iterator[tuple[int, int]]:
+    """Yield (start, stop) of consecutive blocks of `rows` rows covering range(n).
+
+    Args:
+        n: Number of rows.
+        rows: Rows per block, >= 1.
+
+    Yields:
+        (start, stop) pairs with stop - start <= rows.
+
+    """
+    for start in range(0, n, rows):
+        yield start, min(n, start + rows)
+
+
+def block_rows(batch: int, n: int, block: int | None) -> int:
+    """Rows per block so that a (batch, rows, n) temporary has ~BLOCK_ELEMENTS entries.
+
+    Args:
+        batch: Number of runs B (1 for a single run).
+        n: Number of robots N.
+        block: Explicit rows per block, or None for the automatic choice.
+
+    Returns:
+        Rows per block, between 1 and n.
+
+    Raises:
+        SwarmClfError: For an explicit block < 1.
+
+    """
+    if block is None:
+        return max(1, min(n, BLOCK_ELEMENTS // max(1, batch * n)))
+    if isinstance(block, bool) or not isinstance(block, (int, np.integer)) or block < 1:
+        raise SwarmClfError('block', block, 'an integer >= 1 (rows per block) or None')
+    return int(min(block, n))
+
+
+def collision_avoidance_law(poses: np.ndarray, params: SwarmParams,
+                            target: np.ndarray | None = None, *,
+                            block: int | None = None) -> LawResult:
+    """Collision-avoidance law, eq. 17-23 (and eq. 24 with a target).
+
+    V = sum_{i<k} phi(d_ik) (+ 1/2 sum_i |p_i - p_o|^2), see `pair_potential`, and
+    g_i = v_t sum_{k != i} phi'(d_ik) / d_ik (p_i - p_k) . e_i (+ v_t (p_i - p_o) . e_i).
+
+    O(N^2) time; pairs are evaluated in blocks of rows, so temporaries hold about
+    max(BLOCK_ELEMENTS, B N) values and never B x N x N for large N. The result does not
+    depend on the block size, bit for bit (each row is reduced on its own).
+
+    Args:
+        poses: (N, 3) or (B, N, 3) poses [x, y, theta], m and rad.
+        params: Robot parameters (v_t1, d_bar, d_min).
+        target: Optional target p_o, (2,) or (B, 2), m.
+        block: Rows per block, or None to choose it from BLOCK_ELEMENTS.
+
+    Returns:
+        LawResult. Coincident robots or a pair at exactly d_min give non-finite g/V.
+
+    Raises:
+        SwarmClfError: For invalid poses, target or block.
+
+    """
+    p, e, tgt = _setup(poses, target)
+    batch_shape = p.shape[:-2]
+    n = p.shape[-2]
+    px = p[..., 0].reshape(-1, n)
+    py = p[..., 1].reshape(-1, n)
+    ex = e[..., 0].reshape(-1, n)
+    ey = e[..., 1].reshape(-1, n)
+    nb = px.shape[0]
+    rows = block_rows(nb, n, block)
+    gx = np.empty((nb, n))
+    gy = np.empty((nb, n))
+    vrow = np.empty((nb, n))
+    for start, stop in row_blocks(n, rows):
+        dx = px[:, start:stop, None] - px[:, None, :]
+        dy = py[:, start:stop, None] - py[:, None, :]
+        d = np.hypot(dx, dy)
+        phi, dphi = pair_potential(d, params)
+        with np.errstate(divide='ignore', invalid='ignore'):
+            coef = dphi / d
+        # A robot's own entry, and coincident robots (no direction between them), add 0.
+        coef[d == 0.0] = 0.0
+        own = np.arange(start, stop)
+        phi[:, own - start, own] = 0.0
+        gx[:, start:stop] = (coef * dx).sum(axis=-1)
+        gy[:, start:stop] = (coef * dy).sum(axis=-1)
+        vrow[:, start:stop] = phi.sum(axis=-1)
+    g = (params.v_t1 * (gx * ex + gy * ey)).reshape(batch_shape + (n,))
+    v = (0.5 * vrow.sum(axis=-1)).reshape(batch_shape)
+    h, vo = _tracking(p, e, tgt, params.v_t1)
+    return _finish(g + h, v + vo)
+
+
+def lyapunov(poses: np.ndarray, params: SwarmParams, kind: str,
+             target: np.ndarray | None = None) -> float | np.ndarray:
+    """Value of the CLF V of a law (for finite-difference checks and plots).
+
+    Args:
+        poses: (N, 3) or (B, N, 3) poses, m and rad.
+        params: Robot parameters.
+        kind: 'clf' (eq. 8, + eq. 14 with a target), 'clf_ca' (eq. 19, + eq. 24 with a
+            target) or 'clf_track' (eq. 24; target required).
+        target: Target p_o, (2,) or (B, 2), m.
+
+    Returns:
+        V, float (or (B,) array).
+
+    Raises:
+        SwarmClfError: For an unknown kind, a missing target, or invalid inputs.
+
+    """
+    if kind == 'clf':
+        return plain_law(poses, params, target).v
+    if kind in ('clf_ca', 'clf_track'):
+        if kind == 'clf_track' and target is None:
+            raise SwarmClfError('target', None, "a point [x, y] (m) for kind 'clf_track'")
+        return collision_avoidance_law(poses, params, target).v
+    raise SwarmClfError('kind', kind, 'one of ' + ', '.join(KINDS))

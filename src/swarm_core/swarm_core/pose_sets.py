@@ -1,0 +1,146 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The one pose-set join: per-robot poses assembled into sets that share one stamp (pure).
+
+The controller decides, the metrics node measures and the bag reader reads only sets of
+poses that share one stamp; all three join them with :class:`PoseCollector`. It holds
+the open set and says when it is ready:
+
+- complete: every robot not known to be absent delivered a pose with the open stamp;
+- timed out: ``timeout`` seconds (caller's monotonic clock) after the first pose of the
+  open stamp arrived, the robots still missing are declared absent;
+- superseded: a pose with a newer stamp arrived before the open set completed.
+
+A set closed on time-out or supersession lists the robots that did not deliver as
+``stale``; they get mode 0 and are left out of the decision until they deliver again.
+A pose whose stamp runs backwards for its robot is rejected; a pose repeating the stamp of
+the set just decided is a duplicate (the simulator resends a step nobody answered). A pose
+stamped more than ``max_ahead_ns`` after the last decided (or the open) set is rejected as
+from the future, so one bad clock cannot stall everyone; and a set that closes with
+fewer than two robots is not a decided step: it does not move the reference, and its
+robots' stamps are forgotten.
+
+Live, a robot declared absent is not waited for until it delivers again (``skip_absent``),
+so one silent robot does not delay every step. Offline (a bag, poses offered in stamp
+order, ``timeout`` infinite), ``skip_absent=False`` makes every set wait for every robot,
+so a set is complete exactly when all N poses of its stamp are there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import enum
+
+import numpy as np
+
+
+class Offer(enum.Enum):
+    """What became of one offered pose."""
+
+    ACCEPTED = 'accepted'
+    DUPLICATE = 'duplicate'
+    LATE = 'late'
+    BACKWARDS = 'backwards'
+    FUTURE = 'future'
+
+
+@dataclass(frozen=True)
+class PoseSet:
+    """Poses of one stamp: rows (M, 6) [x, y, qx, qy, qz, qw] of robots `present`."""
+
+    stamp_ns: int
+    present: np.ndarray
+    rows: np.ndarray
+    stale: np.ndarray
+    newly_absent: tuple[int, ...] = ()
+
+
+@dataclass
+class PoseCollector:
+    """Collects per-robot poses into :class:`PoseSet`; see the module docstring."""
+
+    num_robots: int
+    timeout: float
+    max_ahead_ns: int = 10_000_000_000
+    skip_absent: bool = True
+    _latest: np.ndarray = field(init=False)
+    _absent: np.ndarray = field(init=False)
+    _open_stamp: int | None = field(default=None, init=False)
+    _open_since: float = field(default=0.0, init=False)
+    _rows: dict[int, np.ndarray] = field(default_factory=dict, init=False)
+    last_closed: int | None = field(default=None, init=False)
+
+    def __post_init__(self) -> None:
+        """Start expecting a pose from every robot."""
+        self._latest = np.full(self.num_robots, -1, dtype=np.int64)
+        self._absent = np.zeros(self.num_robots, dtype=bool)
+
+    @property
+    def absent(self) -> list[int]:
+        """Robots currently left out because they missed a set."""
+        return np.flatnonzero(self._absent).tolist()
+
+    def offer(self, index: int, stamp_ns: int, row: np.ndarray,
+              now: float) -> tuple[Offer, list[PoseSet]]:
+        """Offer robot `index`'s pose; return its fate and the sets it closed."""
+        reference = self.last_closed if self.last_closed is not None else self._open_stamp
+        if reference is not None and stamp_ns > reference + self.max_ahead_ns:
+            return Offer.FUTURE, []
+        if stamp_ns < self._latest[index]:
+            return Offer.BACKWARDS, []
+        if stamp_ns == self._latest[index]:
+            return (Offer.DUPLICATE if stamp_ns == self.last_closed else Offer.LATE), []
+        self._latest[index] = stamp_ns
+        self._absent[index] = False
+        closed = []
+        if self._open_stamp is not None and stamp_ns > self._open_stamp:
+            closed.append(self._close())
+        if self._open_stamp is None:
+            if self.last_closed is not None and stamp_ns <= self.last_closed:
+                return Offer.LATE, closed
+            self._open_stamp = stamp_ns
+            self._open_since = now
+        if stamp_ns < self._open_stamp:
+            return Offer.LATE, closed
+        self._rows[index] = np.asarray(row, dtype=float)
+        expected = (np.flatnonzero(~self._absent) if self.skip_absent
+                    else range(self.num_robots))
+        if all(int(i) in self._rows for i in expected):
+            closed.append(self._close())
+        return Offer.ACCEPTED, closed
+
+    def poll(self, now: float) -> PoseSet | None:
+        """Close the open set if it waited longer than `timeout`; else return None."""
+        if self._open_stamp is not None and now - self._open_since > self.timeout:
+            return self._close()
+        return None
+
+    def _close(self) -> PoseSet:
+        present = np.array(sorted(self._rows), dtype=np.int64)
+        missing = np.setdiff1d(np.arange(self.num_robots), present)
+        rows = (np.stack([self._rows[int(i)] for i in present]) if present.size
+                else np.zeros((0, 6)))
+        if present.size >= 2:
+            newly = tuple(int(i) for i in missing if not self._absent[i])
+            self._absent[missing] = True
+            self.last_closed = self._open_stamp
+        else:
+            # Not a step anyone can decide on (a lone robot, or a bad clock): forget it.
+            newly = ()
+            self._latest[present] = -1
+        result = PoseSet(self._open_stamp, present, rows, missing, newly)
+        self._open_stamp = None
+        self._rows = {}
+        return result

@@ -1,0 +1,117 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""PoseCollector: complete sets, time-outs, stale robots, duplicates, backwards stamps."""
+
+from __future__ import annotations
+
+import numpy as np
+from swarm_core.pose_sets import Offer, PoseCollector
+
+
+def row(i: float) -> np.ndarray:
+    return np.array([i, 0.0, 0.0, 0.0, 0.0, 1.0])
+
+
+def test_set_closes_when_every_robot_delivered():
+    c = PoseCollector(3, timeout=1.0)
+    assert c.offer(0, 100, row(0), 0.0) == (Offer.ACCEPTED, [])
+    assert c.offer(2, 100, row(2), 0.0) == (Offer.ACCEPTED, [])
+    fate, closed = c.offer(1, 100, row(1), 0.0)
+    assert fate is Offer.ACCEPTED and len(closed) == 1
+    pose_set = closed[0]
+    assert pose_set.stamp_ns == 100
+    assert pose_set.present.tolist() == [0, 1, 2]
+    assert pose_set.rows[:, 0].tolist() == [0.0, 1.0, 2.0]
+    assert pose_set.stale.size == 0
+
+
+def test_missing_robot_times_out_then_others_go_on_at_full_rate():
+    c = PoseCollector(3, timeout=0.5)
+    c.offer(0, 100, row(0), 0.0)
+    c.offer(1, 100, row(1), 0.0)
+    assert c.poll(0.4) is None
+    pose_set = c.poll(0.6)
+    assert pose_set.present.tolist() == [0, 1]
+    assert pose_set.stale.tolist() == [2] and pose_set.newly_absent == (2,)
+    assert c.absent == [2]
+    # Robot 2 is now absent: the next set completes without it, no waiting.
+    c.offer(0, 200, row(0), 1.0)
+    _fate, closed = c.offer(1, 200, row(1), 1.0)
+    assert [s.stamp_ns for s in closed] == [200]
+    assert closed[0].stale.tolist() == [2] and closed[0].newly_absent == ()
+    # It comes back and is expected again.
+    c.offer(2, 300, row(2), 2.0)
+    assert c.absent == []
+    c.offer(0, 300, row(0), 2.0)
+    _fate, closed = c.offer(1, 300, row(1), 2.0)
+    assert closed[0].present.tolist() == [0, 1, 2]
+
+
+def test_newer_stamp_closes_an_incomplete_set():
+    c = PoseCollector(3, timeout=10.0)
+    c.offer(0, 100, row(0), 0.0)
+    c.offer(2, 100, row(2), 0.0)
+    fate, closed = c.offer(0, 200, row(0), 0.1)
+    assert fate is Offer.ACCEPTED
+    assert [s.stamp_ns for s in closed] == [100] and closed[0].stale.tolist() == [1]
+    # Robot 1 is now absent: 200 completes as soon as robot 2 delivers.
+    _fate, closed = c.offer(2, 200, row(2), 0.1)
+    assert [s.stamp_ns for s in closed] == [200] and closed[0].stale.tolist() == [1]
+
+
+def test_backwards_duplicate_and_late_poses():
+    c = PoseCollector(3, timeout=10.0)
+    for i in range(3):
+        _fate, closed = c.offer(i, 200, row(i), 0.0)
+    assert closed
+    assert c.offer(0, 100, row(0), 0.0)[0] is Offer.BACKWARDS
+    assert c.offer(0, 200, row(0), 0.0)[0] is Offer.DUPLICATE
+    c.offer(0, 300, row(0), 0.0)
+    c.offer(2, 300, row(2), 0.0)
+    _fate, closed = c.offer(0, 400, row(0), 0.0)   # 300 closes without robot 1
+    assert [s.stamp_ns for s in closed] == [300]
+    assert c.offer(1, 300, row(1), 0.0)[0] is Offer.LATE
+
+
+def test_a_lone_robot_cannot_make_a_step():
+    c = PoseCollector(2, timeout=0.5)
+    c.offer(0, 100, row(0), 0.0)
+    lone = c.poll(1.0)
+    assert lone.present.tolist() == [0] and c.last_closed is None
+    assert c.absent == []
+
+
+def test_a_pose_from_the_future_cannot_stall_the_others():
+    c = PoseCollector(3, timeout=0.5, max_ahead_ns=10_000)
+    for i in range(3):
+        c.offer(i, 100, row(i), 0.0)
+    assert c.last_closed == 100
+    assert c.offer(0, 2**62, row(0), 0.1)[0] is Offer.FUTURE
+    for i in range(3):
+        fate, closed = c.offer(i, 200, row(i), 0.2)
+        assert fate is Offer.ACCEPTED
+    assert [s.stamp_ns for s in closed] == [200] and closed[0].present.tolist() == [0, 1, 2]
+
+
+def test_a_lone_robot_set_is_forgotten_not_decided():
+    c = PoseCollector(3, timeout=0.5, max_ahead_ns=10_000)
+    c.offer(0, 2**62, row(0), 0.0)          # the very first pose, from a bad clock
+    lone = c.poll(1.0)
+    assert lone.present.tolist() == [0] and c.last_closed is None and c.absent == []
+    # The real poses, robot 0's included, make a set as usual.
+    for i in range(3):
+        fate, closed = c.offer(i, 100, row(i), 1.1)
+        assert fate is Offer.ACCEPTED
+    assert closed[0].stamp_ns == 100 and closed[0].present.tolist() == [0, 1, 2]

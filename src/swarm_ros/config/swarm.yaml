@@ -1,0 +1,65 @@
+# Parameters of the swarm graph: one file for every node. Use with
+#   ros2 run <package> <node> --ros-args --params-file <this file> [-p name:=value ...]
+# (installed as share/swarm_ros/config/swarm.yaml). Defaults: Table 1 of the paper
+# (ICINCO 2022), SI units. test/test_parameter_file.py checks that this file lists every
+# parameter each node declares, with the default of src/swarm_ros/swarm_ros/wiring.py.
+
+simulator_node:
+  ros__parameters:
+    seed: 1
+    # initial_poses: [x0, y0, theta0, x1, ...]  (unset: random poses from seed)
+    arena_width: 3.2    # Robotarium arena [m]
+    arena_height: 2.0   # [m]
+    timing_mode: lockstep  # lockstep | realtime
+    duration: 40.0      # simulated seconds, then the node exits [s]; 0 = forever
+    min_subscribers: 2  # controller and recorder on every pose topic before step 0
+    start_delay: 0.25   # after discovery matched, before step 0 [s]
+    resend_period: 0.5  # [s]
+
+controller_node:
+  ros__parameters:
+    strategy: clf_ca    # clf | clf_ca | clf_track | sa
+    target_x: 0.0       # clf_track target [m]
+    target_y: 0.0
+    pose_timeout: 0.2   # [s]
+    max_stamp_jump: 10.0  # [s]
+    stats_period: 10.0  # [s]
+
+metrics_node:
+  ros__parameters:
+    pose_timeout: 0.2   # [s]
+    max_stamp_jump: 10.0  # [s]
+    record: true
+    bag_dir: bags
+    run_name: ''        # empty: run_<date>_<time>
+    stop_after: 0.0     # [s]; 0 = until SIGINT/SIGTERM
+
+replay_node:
+  ros__parameters:
+    bag: ''             # rosbag2 directory or .mcap file to replay
+    rate: 1.0           # speed factor
+    loop: false
+    # topics: [/robot_0/pose, ...]  (unset: every topic but /swarm/run_info)
+    topic_regex: ''
+    start_offset: 0.0   # [s]
+    wait_for_subscribers: 0
+    wait_timeout: 10.0  # [s]
+
+# Shared by simulator_node, controller_node and metrics_node: the robot model and the swarm.
+# This section comes last on purpose: rclpy applies the sections that match a node in
+# file order, and a plain `-p name:=value` on the command line belongs to this section,
+# so it overrides the node sections above only if this one comes after them.
+/**:
+  ros__parameters:
+    r: 0.055            # body radius [m]
+    d_iw: 0.105         # inter-wheel distance [m]
+    d_bar: 0.1595       # CLF target distance, 2.9 r [m]
+    d_min: 0.1155       # pole of the weight W, 2.1 r [m]
+    v_r0: -0.2          # mode 0 (rotate in place): right wheel [m/s]
+    v_l0: 0.2           # mode 0: left wheel [m/s]
+    v_r1: -0.2          # mode 1 (roto-translate, R = 0.2975 m): right wheel [m/s]
+    v_l1: -0.14         # mode 1: left wheel [m/s]
+    T: 0.033            # sampling period [s]
+    integrator: exact   # exact arc integration, or euler
+    num_robots: 6
+    robot_prefix: robot # topics /robot_<i>/pose and /robot_<i>/mode

@@ -1,0 +1,314 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The wiring of the swarm graph: every node's parameters, and which value goes where.
+
+Each node's parameter table is written here once, as :class:`~swarm_ros.ros_params.Spec`
+values (default, description with unit, range):
+
+- `ROBOT_SPECS`, the parameters every swarm node shares: the robot model of Table 1
+  (from the core's `swarm_core.params.PARAMETER_INFO`), ``num_robots`` and
+  ``robot_prefix``. They are the ``/**`` section of ``config/swarm.yaml``;
+- one table of its own per node (`SIMULATOR_SPECS`, `CONTROLLER_SPECS`,
+  `METRICS_SPECS`, `REPLAY_SPECS`), the node sections of that file.
+
+`node_specs` gives a node its full table. `GraphConfig` describes one run of the whole
+graph (swarm, strategy, seed, duration, bag) and `node_parameters` says which value each
+node gets for it. make demo, the lockstep runner, the experiment runner and the tests all
+start the graph through these two.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+import json
+from pathlib import Path
+from typing import Any, Mapping
+
+from rcl_interfaces.msg import ParameterType
+from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH
+from swarm_core.params import PARAMETER_INFO, SwarmParams
+from swarm_core.strategies import STRATEGIES
+from swarm_ros.ros_params import Spec
+
+__all__ = [
+    'CONTROLLER_SPECS', 'GraphConfig', 'LOCKSTEP_POSE_TIMEOUT', 'METRICS_SPECS', 'NODES',
+    'PACKAGES', 'REPLAY_SPECS', 'ROBOT_SPECS', 'SIMULATOR_SPECS', 'TIMING_MODES',
+    'node_command', 'node_parameters', 'node_specs', 'parameter_file', 'robot_params',
+    'ros_arguments',
+]
+
+#: Timing modes of the simulator.
+TIMING_MODES = ('lockstep', 'realtime')
+
+#: pose_timeout of the controller and the metrics node in lockstep runs [s]: a pose set
+#: may wait long on a loaded machine, and it must, or a robot would get mode 0 and the
+#: run would differ from the core's.
+LOCKSTEP_POSE_TIMEOUT = 5.0
+
+
+def _robot_specs() -> dict[str, Spec]:
+    defaults = SwarmParams()
+    specs = {}
+    for info in PARAMETER_INFO.values():
+        text = f'{info.description} [{info.unit}]' if info.unit else info.description
+        specs[info.name] = Spec(getattr(defaults, info.name), f'{text}; rule: {info.constraint}',
+                                info.minimum, info.maximum, choices=info.choices or None)
+    specs['num_robots'] = Spec(6, 'Number of robots N', 2, 100_000, read_only=True)
+    specs['robot_prefix'] = Spec(
+        'robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)', read_only=True)
+    return specs
+
+
+#: Parameters every swarm node shares (the '/**' section of config/swarm.yaml).
+ROBOT_SPECS: dict[str, Spec] = _robot_specs()
+
+SIMULATOR_SPECS = {
+    'seed': Spec(1, 'Seed of the random initial poses', 0, 2**31 - 1, read_only=True),
+    'initial_poses': Spec(
+        None, 'Explicit initial poses [x0, y0, theta0, x1, ...] in m, m, rad (3 N values); '
+        'empty: random poses from seed', read_only=True,
+        array_type=ParameterType.PARAMETER_DOUBLE_ARRAY),
+    'arena_width': Spec(ARENA_WIDTH, 'Width of the initial-position rectangle [m]', 0.0, 1e4,
+                        read_only=True),
+    'arena_height': Spec(ARENA_HEIGHT, 'Height of the initial-position rectangle [m]', 0.0,
+                         1e4, read_only=True),
+    'timing_mode': Spec('lockstep', 'Timing: lockstep (as fast as the controller answers, '
+                        'with /clock) or realtime (wall-clock timer at T)',
+                        choices=TIMING_MODES, read_only=True),
+    'duration': Spec(40.0, 'Simulated time to run before the node exits [s]; 0 = forever',
+                     0.0, 1e7),
+    'min_subscribers': Spec(2, 'Lockstep: subscribers each pose topic needs before step 0 '
+                            '(2: the controller and the metrics node)', 0, 100),
+    'start_delay': Spec(0.25, 'Lockstep: wall time between the graph being matched and step 0, '
+                        'so that the remote side of discovery settles too [s]', 0.0, 60.0),
+    'resend_period': Spec(0.5, 'Lockstep: wall time after which an unanswered step is '
+                          'published again [s]', 0.01, 60.0),
+}
+
+_POSE_TIMEOUT = Spec(0.2, 'Wall time to wait for the rest of a pose set after its first '
+                     'pose; then the controller sends mode 0 to the robots still missing and '
+                     'the metrics cover the robots present [s]', 0.001, 60.0, read_only=True)
+_MAX_STAMP_JUMP = Spec(10.0, 'A pose or switching string stamped more than this after the '
+                       'last decided step is rejected, so one bad clock cannot stall the '
+                       'swarm [s]', 0.001, 1e6, read_only=True)
+
+CONTROLLER_SPECS = {
+    'strategy': Spec('clf_ca', 'Switching law: clf (eq. 8-13), clf_ca (collision avoidance, '
+                     'eq. 17-23), clf_track (clf_ca plus target tracking, eq. 24) or sa '
+                     '(Gauci et al. baseline)', choices=STRATEGIES),
+    'target_x': Spec(0.0, 'clf_track: x of the target point p_o [m]', -1e6, 1e6),
+    'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
+    'pose_timeout': _POSE_TIMEOUT,
+    'max_stamp_jump': _MAX_STAMP_JUMP,
+    'stats_period': Spec(10.0, 'Wall period of the decision-time log line [s]', 0.1, 3600.0,
+                         read_only=True),
+}
+
+METRICS_SPECS = {
+    'pose_timeout': _POSE_TIMEOUT,
+    'max_stamp_jump': _MAX_STAMP_JUMP,
+    'record': Spec(True, 'Record the run to a bag', read_only=True),
+    'bag_dir': Spec('bags', 'Folder of the bags [path]', read_only=True),
+    'run_name': Spec('', 'Name of the bag folder; empty: run_<date>_<time>', read_only=True),
+    'stop_after': Spec(0.0, 'Close the bag and exit once metrics of this stamp are written '
+                       '[s]; 0 = run until stopped', 0.0, 1e7),
+}
+
+#: Largest replay speed factor.
+MAX_REPLAY_RATE = 1000.0
+
+REPLAY_SPECS = {
+    'bag': Spec('', 'Bag to replay: a rosbag2 directory or an .mcap file [path]',
+                read_only=True),
+    'rate': Spec(1.0, 'Replay speed factor: 2.0 replays twice as fast', 0.001,
+                 MAX_REPLAY_RATE, read_only=True),
+    'loop': Spec(False, 'Replay the bag again and again (stamps are not rewritten)',
+                 read_only=True),
+    'topics': Spec(None, 'Topics to replay (with topic_regex: their union); unset: all but '
+                   '/swarm/run_info', read_only=True,
+                   array_type=ParameterType.PARAMETER_STRING_ARRAY),
+    'topic_regex': Spec('', 'Replay the topics this regular expression matches in full, '
+                        'e.g. "/robot_[0-9]+/pose"; empty: none', read_only=True),
+    'start_offset': Spec(0.0, 'Skip this much of the bag from its start [s]', 0.0, 1e9,
+                         read_only=True),
+    'wait_for_subscribers': Spec(0, 'Start once every publisher has at least this many '
+                                 'subscribers [count]', 0, 10000, read_only=True),
+    'wait_timeout': Spec(10.0, 'Start anyway after waiting this long for subscribers [s]',
+                         0.0, 3600.0, read_only=True),
+}
+
+_OWN_SPECS = {
+    'simulator_node': SIMULATOR_SPECS,
+    'controller_node': CONTROLLER_SPECS,
+    'metrics_node': METRICS_SPECS,
+    'replay_node': REPLAY_SPECS,
+}
+
+#: The nodes of the graph, in start order (the listeners before the simulator talks).
+NODES = ('metrics_node', 'controller_node', 'simulator_node', 'replay_node')
+
+#: The package of each node's executable.
+PACKAGES = {
+    'simulator_node': 'swarm_kinematic_sim',
+    'controller_node': 'swarm_clf_controller',
+    'metrics_node': 'swarm_clf_controller',
+    'replay_node': 'swarm_clf_controller',
+}
+
+
+def node_specs(node: str) -> dict[str, Spec]:
+    """Return every parameter `node` declares: the shared robot ones, then its own.
+
+    The replay node takes no robot parameters. In the simulator the robot model is
+    read-only (changing T or r mid-run would only half apply).
+
+    Raises:
+        KeyError: `node` is not one of `NODES`.
+
+    """
+    own = _OWN_SPECS[node]
+    if node == 'replay_node':
+        return dict(own)
+    robot = ROBOT_SPECS
+    if node == 'simulator_node':
+        robot = {name: _read_only(spec) for name, spec in robot.items()}
+    return {**robot, **own}
+
+
+def _read_only(spec: Spec) -> Spec:
+    return Spec(spec.default, spec.description, spec.low, spec.high, spec.choices, True,
+                spec.array_type)
+
+
+def robot_params(values: Mapping[str, Any]) -> SwarmParams:
+    """Build (and so validate) the robot model held in a node's parameter values.
+
+    Raises:
+        swarm_core.params.SwarmClfError: A value, or a combination, is not allowed.
+
+    """
+    return SwarmParams(**{f.name: values[f.name] for f in fields(SwarmParams)
+                          if f.name in values})
+
+
+@dataclass(frozen=True)
+class GraphConfig:
+    """One run of the whole graph (simulator, controller and metrics nodes).
+
+    Attributes:
+        num_robots: N.
+        strategy: Controller strategy (clf, clf_ca, clf_track, sa).
+        seed: Seed of the random initial poses (ignored with `initial_poses`).
+        duration: Simulated time [s]; the run has round(duration / T) steps.
+        params: Robot model (default: Table 1).
+        target: clf_track target point [m], or None.
+        initial_poses: Explicit initial poses, flat [x0, y0, th0, ...], or None.
+        arena: Width and height of the initial-position rectangle [m].
+        timing_mode: 'lockstep' or 'realtime'.
+        record: Whether the metrics node writes a bag.
+        bag_dir: Folder of the bags.
+        run_name: Name of this run's bag folder.
+        start_delay: Lockstep: wall time between discovery and step 0 [s] (0 in one
+            process, where discovery is immediate).
+
+    """
+
+    num_robots: int = 6
+    strategy: str = 'clf_ca'
+    seed: int = 1
+    duration: float = 40.0
+    params: SwarmParams = field(default_factory=SwarmParams)
+    target: tuple[float, float] | None = None
+    initial_poses: tuple[float, ...] | None = None
+    arena: tuple[float, float] = (ARENA_WIDTH, ARENA_HEIGHT)
+    timing_mode: str = 'lockstep'
+    record: bool = True
+    bag_dir: str = 'bags'
+    run_name: str = 'run'
+    start_delay: float = SIMULATOR_SPECS['start_delay'].default
+
+
+def node_parameters(config: GraphConfig) -> dict[str, dict[str, Any]]:
+    """Return the parameter values of the simulator, controller and metrics nodes.
+
+    The values are typed as each node declares them (floats for double parameters), so
+    they can go in as ``parameter_overrides`` or on a command line (`ros_arguments`).
+    Parameters the run does not determine keep the defaults of config/swarm.yaml.
+    """
+    robot = dict(config.params.to_dict(), num_robots=config.num_robots)
+    lockstep = config.timing_mode == 'lockstep'
+    pose_timeout = LOCKSTEP_POSE_TIMEOUT if lockstep else _POSE_TIMEOUT.default
+    simulator = dict(robot, seed=config.seed, timing_mode=config.timing_mode,
+                     duration=config.duration, arena_width=config.arena[0],
+                     arena_height=config.arena[1], start_delay=config.start_delay)
+    if config.initial_poses is not None:
+        simulator['initial_poses'] = list(config.initial_poses)
+    controller = dict(robot, strategy=config.strategy, pose_timeout=pose_timeout)
+    if config.target is not None:
+        controller.update(target_x=config.target[0], target_y=config.target[1])
+    metrics = dict(robot, pose_timeout=pose_timeout, record=config.record,
+                   bag_dir=config.bag_dir, run_name=config.run_name,
+                   stop_after=config.duration)
+    out = {'metrics_node': metrics, 'controller_node': controller,
+           'simulator_node': simulator}
+    return {node: _typed(node, values) for node, values in out.items()}
+
+
+def _typed(node: str, values: dict[str, Any]) -> dict[str, Any]:
+    specs = node_specs(node)
+    unknown = sorted(set(values) - set(specs))
+    if unknown:
+        raise KeyError(f'{node} declares no parameter {", ".join(unknown)}')
+    out = {}
+    for name, value in values.items():
+        spec = specs[name]
+        if spec.array_type == ParameterType.PARAMETER_DOUBLE_ARRAY:
+            value = [float(v) for v in value]
+        elif isinstance(spec.default, float):
+            value = float(value)
+        out[name] = value
+    return out
+
+
+def ros_arguments(node: str, values: Mapping[str, Any]) -> list[str]:
+    """Return ``-p node:name:=value`` arguments (after ``--ros-args``) for `node`.
+
+    Qualified by the node name, each value overrides the parameter file whatever the
+    order of its sections. Values are written as JSON, which is YAML, so strings stay
+    strings and floats stay floats (``-p metrics_node:run_name:="demo"``).
+    """
+    args: list[str] = []
+    for name, value in values.items():
+        args += ['-p', f'{node}:{name}:={json.dumps(value)}']
+    return args
+
+
+def parameter_file() -> Path:
+    """Return the installed parameter file, share/swarm_ros/config/swarm.yaml."""
+    from ament_index_python.packages import get_package_share_directory
+    return Path(get_package_share_directory('swarm_ros')) / 'config' / 'swarm.yaml'
+
+
+def node_command(node: str, values: Mapping[str, Any] | None = None) -> list[str]:
+    """Return the command line that starts `node` as ``ros2 run`` would.
+
+    The installed executable, the parameter file, then ``-p`` for each of `values`
+    (which take precedence over the file).
+    """
+    from ament_index_python.packages import get_package_prefix
+    package = PACKAGES[node]
+    exe = Path(get_package_prefix(package)) / 'lib' / package / node
+    return [str(exe), '--ros-args', '--params-file', str(parameter_file()),
+            *ros_arguments(node, values or {})]
