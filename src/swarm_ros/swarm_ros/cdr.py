@@ -17,9 +17,10 @@
 The controller and the metrics node subscribe to poses raw, and the bag reader reads raw
 bytes; all of them decode a pose here and check it with the core's one pose rule
 (`swarm_core.geometry.pose_error`). Pure: struct only, no rclpy, so the offline analysis
-needs no ROS runtime. A hand-written decoder, because it is 10 times faster than rosbags'
-deserializer and 45 times faster than rclpy's on this message (scripts/bench_decode.py;
-docs/benchmarks.md), which is what lets rclpy carry many robots' poses.
+needs no ROS runtime. A hand-written decoder, because it is 8.5 times faster than
+rosbags' deserializer and 39 times faster than rclpy's on this message
+(scripts/bench_decode.py, docs/benchmarks.md): at 1000 robots and 30 Hz, rclpy's alone
+would take half of one core.
 
 Layout (OMG CDR, as rmw_fastrtps serialises it): a 4-byte encapsulation header (0x00 0x01
 little-endian, 0x00 0x00 big-endian), then header.stamp (int32 sec, uint32 nanosec),
