@@ -143,3 +143,58 @@ def test_realtime_mode_steps_on_the_wall_clock_and_is_recorded(tmp_path):
     # The robots moved under the controller's bits.
     assert not np.array_equal(run.poses[0], run.poses[-1])
     assert run.switching.modes.any()
+
+
+def test_the_recorded_v_follows_the_controllers_strategy_at_runtime(tmp_path):
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.parameter import Parameter
+    from swarm_clf_controller.controller_node import ControllerNode
+    from swarm_clf_controller.metrics_node import MetricsNode
+    from swarm_core.strategies import decide
+    from swarm_kinematic_sim.simulator_node import SimulatorNode
+    from swarm_ros.executors import make_executor
+    from swarm_ros.wiring import node_parameters
+
+    values = node_parameters(GraphConfig(duration=2.0, seed=5, bag_dir=str(tmp_path),
+                                         run_name='switch', start_delay=0.0))
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        nodes = [cls(context=ctx, parameter_overrides=[
+                     Parameter(k, value=v) for k, v in values[name].items()])
+                 for cls, name in ((MetricsNode, 'metrics_node'),
+                                   (ControllerNode, 'controller_node'),
+                                   (SimulatorNode, 'simulator_node'))]
+        metrics, controller, sim = nodes
+        executor = make_executor(ctx)
+        for node in nodes:
+            executor.add_node(node)
+        switched_at = None
+        while not (sim.done and metrics.done):
+            executor.spin_once(timeout_sec=0.05)
+            if switched_at is None and sim.k >= 30:
+                result = controller.set_parameters([Parameter('strategy', value='clf')])
+                assert result[0].successful
+                switched_at = sim.k
+        metrics.close()
+        for node in nodes:
+            node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    run = read_run(tmp_path / 'switch')
+    strategies = run.metrics.strategy
+    assert strategies[0] == 'clf_ca' and strategies[-1] == 'clf'
+    first_clf = strategies.index('clf')
+    assert switched_at <= first_clf <= switched_at + 2
+    assert set(strategies[:first_clf]) == {'clf_ca'} and set(strategies[first_clf:]) == {'clf'}
+    # The metrics node recorded the controller's V, whichever law made it.
+    np.testing.assert_array_equal(run.metrics.v, run.switching.v)
+    np.testing.assert_array_equal(run.metrics.v_dot, run.switching.v_dot)
+    params = SwarmParams()
+    for k in (first_clf - 1, first_clf, len(strategies) - 1):
+        law = decide(strategies[k], run.poses[k], params)
+        assert run.metrics.v[k] == law.v
+    # clf_ca's V differs from clf's at the same poses: the check above could fail.
+    assert decide('clf_ca', run.poses[-1], params).v != run.metrics.v[-1]
+    assert run.run_info['strategy'] == 'clf_ca'
