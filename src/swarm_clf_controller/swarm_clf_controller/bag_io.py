@@ -35,10 +35,12 @@ and one MCAP file ``<name>.mcap`` (profile ros2, uncompressed chunks, CDR messag
 
 The run description (``run_info``) is a JSON object chosen by the recorder. The reader
 uses these keys when present: ``num_robots`` (int), ``robot_prefix`` (str, default
-"robot"), ``strategy`` (str), ``seed`` (int), ``parameters`` (the
-``SwarmParams.to_dict()`` mapping; ``params`` is accepted too), ``target`` ([x, y] or
-null), ``duration`` [s] and
-``timing`` ("lockstep" or "realtime"); other keys are kept as they are.
+"robot"), ``strategy`` (str; else the strategy of the first recorded decision),
+``seed`` (int), ``parameters`` (the ``SwarmParams.to_dict()`` mapping; ``params`` is
+accepted too), ``duration`` [s] and ``timing`` ("lockstep" or "realtime"); other keys
+are kept as they are. metadata.yaml may hold keys the /swarm/run_info message lacks (what
+the recorder learnt after its first message); a key of the message that metadata.yaml
+lacks, or holds with another value, is warned about.
 
 Chunking and killed writers
 ---------------------------

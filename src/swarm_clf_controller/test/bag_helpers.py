@@ -204,11 +204,14 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
 def killed_writer_main() -> None:
     """Subprocess body: write a run with small chunks, report, then wait to be killed.
 
-    argv: bag path, steps. Prints "flushed <count> written <count>" once done writing
-    (flushed: messages in chunks already on disk).
+    argv: bag path, steps, and optionally chunk_bytes (default 2048). Prints "flushed
+    <count> written <count>" once done writing (flushed: messages in chunks already on
+    disk).
     """
     path, steps = Path(sys.argv[1]), int(sys.argv[2])
-    run = write_run(path, n=3, steps=steps, use_core=False, chunk_bytes=2048, close=False)
+    chunk_bytes = int(sys.argv[3]) if len(sys.argv) > 3 else 2048
+    run = write_run(path, n=3, steps=steps, use_core=False, chunk_bytes=chunk_bytes,
+                    close=False)
     print(f'flushed {run.writer.messages_flushed} written {run.writer.messages_written}',
           flush=True)
     time.sleep(60)

@@ -169,6 +169,22 @@ def test_run_info_in_metadata_and_as_first_message(tmp_path):
     assert json.loads(ts.deserialize_cdr(first.data, bag_io.RUN_INFO_TYPE).data) == info
 
 
+@pytest.mark.parametrize('later,warned', [
+    ({'strategy': 'clf_ca', 'seed': 3}, None),  # learnt after the first message: fine
+    ({'num_robots': 4}, 'disagree on num_robots'),  # contradicts the message
+])
+def test_run_info_learnt_later_is_kept_and_only_a_conflict_is_warned(tmp_path, later,
+                                                                     warned):
+    run = write_run(tmp_path / 'run', n=3, steps=3, use_core=False,
+                    run_info={'num_robots': 3}, close=False)
+    run.writer.update_run_info(later)
+    run.writer.close()
+    data = read_run(run.path)
+    assert {k: data.run_info[k] for k in ('num_robots', *later)} == {'num_robots': 3, **later}
+    problems = [w for w in data.warnings if 'disagree' in w]
+    assert (problems == []) if warned is None else (warned in problems[0])
+
+
 def test_start_time_and_a_bag_with_only_its_run_info(tmp_path):
     with BagWriter(tmp_path / 'a', run_info={'x': 1}, typestore=typestore(),
                    start_time_ns=5) as bag:
@@ -416,6 +432,26 @@ def test_sigkilled_writer_bag_is_read_up_to_its_last_chunk(tmp_path):
     k = len(data.t)
     np.testing.assert_array_equal(data.poses, expected.poses[:k])
     assert len(data.metrics) >= k - 1
+
+
+def test_a_sigkilled_writer_loses_at_most_one_chunk_period_of_log_time(tmp_path):
+    # Chunks too big to fill: only the 1 s period sends them to disk.
+    path = tmp_path / 'killed'
+    helper = Path(__file__).with_name('bag_helpers.py')
+    steps = 300  # 9.9 s of log time at T = 33 ms
+    proc = subprocess.Popen([sys.executable, str(helper), str(path), str(steps),
+                             str(10**9)], stdout=subprocess.PIPE, text=True)
+    try:
+        line = proc.stdout.readline().split()
+    finally:
+        proc.kill()
+        proc.wait()
+    assert line[0] == 'flushed' and 0 < int(line[1]) < int(line[3]), line
+    data = read_run(path)
+    assert not data.complete
+    last_written = (steps - 1) * 33_000_000
+    lost = last_written - int(data.pose_stamps_ns[-1])
+    assert 0 < lost <= bag_io.DEFAULT_CHUNK_PERIOD_NS + 33_000_000
 
 
 @pytest.mark.parametrize('keep_metadata', [False, True])
