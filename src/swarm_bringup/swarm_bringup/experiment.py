@@ -58,7 +58,8 @@ def _one_run(config: GraphConfig) -> tuple[str, int, float, dict]:
     return result.bag_path, result.steps, result.wall_time, final
 
 
-def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', num_robots: int = 6,
+def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', shield: bool = True,
+                   num_robots: int = 6,
                    duration: float = 40.0, seed: int = 0, params: SwarmParams | None = None,
                    arena: tuple[float, float] = (3.2, 2.0), bag_dir: str = 'bags',
                    workers: int = 2, domain_base: int = 60, overwrite: bool = False,
@@ -86,7 +87,7 @@ def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', num_robots
     folder.mkdir(parents=True)
     width = len(str(runs - 1))
     jobs = [GraphConfig(num_robots=num_robots, duration=duration, strategy=strategy,
-                        seed=seed + k, params=params, bag_dir=str(folder),
+                        shield=shield, seed=seed + k, params=params, bag_dir=str(folder),
                         run_name=f'run_{k:0{width}d}', arena=arena)
             for k in range(runs)]
     workers = min(workers, runs)
@@ -136,6 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--runs', type=int, default=100, help='number of runs K (100)')
     parser.add_argument('--strategy', choices=STRATEGIES, default='clf_ca',
                         help='controller strategy (clf_ca)')
+    parser.add_argument('--shield', choices=('on', 'off'), default='on',
+                        help="the controller's collision shield for clf_ca and clf_track "
+                             "(on); off: the paper's exact law")
     parser.add_argument('--num-robots', '-n', type=int, default=6, help='N (6)')
     parser.add_argument('--duration', type=float, default=40.0,
                         help='simulated seconds per run (40, as in the paper)')
@@ -165,7 +169,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         params = SwarmParams(integrator=args.integrator)
         run_experiment(name=args.name, runs=args.runs, strategy=args.strategy,
-                       num_robots=args.num_robots, duration=args.duration, seed=args.seed,
+                       shield=args.shield == 'on', num_robots=args.num_robots, duration=args.duration, seed=args.seed,
                        params=params, arena=args.arena, bag_dir=args.bag_dir,
                        workers=args.workers, domain_base=args.domain_base,
                        overwrite=args.overwrite)

@@ -132,6 +132,9 @@ PARAMETER_INFO: dict[str, ParameterInfo] = {
                       0.0, None, (), '0 < T < inf'),
         ParameterInfo('integrator', 'integration of one period: exact arc or forward '
                       'Euler', '', None, None, INTEGRATORS, 'one of ' + ', '.join(INTEGRATORS)),
+        ParameterInfo('d_safe', 'safety distance of the collision shield: no pair comes '
+                      'closer within a period; default d_min', 'm', 0.0, None, (),
+                      '2 r <= d_safe < inf'),
     )
 }
 
@@ -171,6 +174,8 @@ class SwarmParams:
         v_l1: Left wheel speed of mode 1, m/s.
         T: Control period, s (> 0); wheel speeds are held over each period.
         integrator: 'exact' (arc integration) or 'euler' (forward Euler).
+        d_safe: Safety distance of the collision shield (`swarm_core.shield`), m; None
+            (default) means d_min. Must satisfy 2 r <= d_safe.
 
     Raises:
         SwarmClfError: In construction, for any invalid value.
@@ -187,9 +192,10 @@ class SwarmParams:
     v_l1: float = -0.14
     T: float = 0.033
     integrator: str = 'exact'
+    d_safe: float = None  # type: ignore[assignment]  # resolved to d_min
 
     def __post_init__(self) -> None:
-        """Resolve the d_bar/d_min defaults, convert to float and validate."""
+        """Resolve the d_bar/d_min/d_safe defaults, convert to float and validate."""
         setter = object.__setattr__
         r = _as_float('r', self.r)
         if r <= 0.0:
@@ -227,6 +233,10 @@ class SwarmParams:
         if self.integrator not in INTEGRATORS:
             raise SwarmClfError('integrator', self.integrator,
                                 'one of ' + ', '.join(repr(i) for i in INTEGRATORS))
+        d_safe = d_min if self.d_safe is None else _as_float('d_safe', self.d_safe)
+        if d_safe < 2.0 * r:
+            raise SwarmClfError('d_safe', d_safe, f'2*r={2.0 * r!r} <= d_safe (m)')
+        setter(self, 'd_safe', d_safe)
 
     # -- derived quantities -------------------------------------------------------------
 
@@ -295,7 +305,7 @@ class SwarmParams:
         return cls(**dict(values))
 
     def to_dict(self) -> dict[str, Any]:
-        """Return every field (d_bar and d_min resolved) as a plain dict."""
+        """Return every field (d_bar, d_min and d_safe resolved) as a plain dict."""
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
     def replace(self, **changes: Any) -> SwarmParams:

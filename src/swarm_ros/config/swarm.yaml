@@ -21,8 +21,10 @@ controller_node:
     strategy: clf_ca    # clf | clf_ca | clf_track | sa
     target_x: 0.0       # clf_track target [m]
     target_y: 0.0
+    shield: true        # collision shield for clf_ca and clf_track; false: the paper's law
     pose_timeout: 0.2   # [s]
     max_stamp_jump: 10.0  # [s]
+    stale_obstacle_timeout: 5.0  # a silent robot stays an obstacle this long [s]
     stats_period: 10.0  # [s]
 
 metrics_node:
@@ -61,5 +63,6 @@ replay_node:
     v_l1: -0.14         # mode 1: left wheel [m/s]
     T: 0.033            # sampling period [s]
     integrator: exact   # exact arc integration, or euler
+    d_safe: 0.1155      # collision shield: no pair closer within a period, d_min [m]
     num_robots: 6
     robot_prefix: robot # topics /robot_<i>/pose and /robot_<i>/mode

@@ -110,8 +110,15 @@ CONTROLLER_SPECS = {
                      '(Gauci et al. baseline)', choices=STRATEGIES),
     'target_x': Spec(0.0, 'clf_track: x of the target point p_o [m]', -1e6, 1e6),
     'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
+    'shield': Spec(True, 'clf_ca and clf_track: demote robots to mode 0 until no pair comes '
+                   'closer than d_safe within the next period (swarm_core.shield); false: '
+                   "the paper's exact law"),
     'pose_timeout': _POSE_TIMEOUT,
     'max_stamp_jump': _MAX_STAMP_JUMP,
+    'stale_obstacle_timeout': Spec(
+        5.0, 'A robot whose pose stops arriving stays an obstacle at its last pose, grown by '
+        'how far it could have moved since, for this long; then it is dropped [s]',
+        0.0, 3600.0),
     'stats_period': Spec(10.0, 'Wall period of the decision-time log line [s]', 0.1, 3600.0,
                          read_only=True),
 }
@@ -210,6 +217,8 @@ class GraphConfig:
     Attributes:
         num_robots: N.
         strategy: Controller strategy (clf, clf_ca, clf_track, sa).
+        shield: The controller's collision shield (clf_ca, clf_track); False: the paper's
+            exact law.
         seed: Seed of the random initial poses (ignored with `initial_poses`).
         duration: Simulated time [s]; the run has round(duration / T) steps.
         params: Robot model (default: Table 1).
@@ -227,6 +236,7 @@ class GraphConfig:
 
     num_robots: int = 6
     strategy: str = 'clf_ca'
+    shield: bool = True
     seed: int = 1
     duration: float = 40.0
     params: SwarmParams = field(default_factory=SwarmParams)
@@ -255,7 +265,8 @@ def node_parameters(config: GraphConfig) -> dict[str, dict[str, Any]]:
                      arena_height=config.arena[1], start_delay=config.start_delay)
     if config.initial_poses is not None:
         simulator['initial_poses'] = list(config.initial_poses)
-    controller = dict(robot, strategy=config.strategy, pose_timeout=pose_timeout)
+    controller = dict(robot, strategy=config.strategy, shield=config.shield,
+                      pose_timeout=pose_timeout)
     if config.target is not None:
         controller.update(target_x=config.target[0], target_y=config.target[1])
     metrics = dict(robot, pose_timeout=pose_timeout, record=config.record,
