@@ -91,11 +91,14 @@ def test_every_declared_parameter_is_in_the_file_with_its_default(declared, para
                                                                   node):
     in_file = file_parameters(parameter_file, node)
     specs = wiring.node_specs(node)
-    # A parameter without a default (e.g. initial_poses) cannot be written as a value.
-    expected = {name for name in declared[node] if specs[name].default is not None}
-    assert set(in_file) == expected
+    assert set(in_file) == declared[node]
     for name, value in in_file.items():
-        assert value == specs[name].default and type(value) is type(specs[name].default), name
+        default = specs[name].default
+        if specs[name].array_type is not None:
+            # An array default is a tuple in the wiring and a YAML list in the file.
+            assert isinstance(value, list) and value == list(default), name
+        else:
+            assert value == default and type(value) is type(default), name
 
 
 def test_the_robot_defaults_are_table_1():
@@ -107,8 +110,8 @@ def test_the_check_would_catch_a_parameter_missing_from_the_file(parameter_file)
     trimmed = {k: {'ros__parameters': dict(v['ros__parameters'])}
                for k, v in parameter_file.items()}
     del trimmed['controller_node']['ros__parameters']['max_stamp_jump']
-    assert set(file_parameters(trimmed, 'controller_node')) != {
-        n for n, s in wiring.node_specs('controller_node').items() if s.default is not None}
+    assert set(file_parameters(trimmed, 'controller_node')) != set(
+        wiring.node_specs('controller_node'))
 
 
 def test_node_parameters_gives_each_node_only_what_it_declares():

@@ -7,7 +7,7 @@
 simulator_node:
   ros__parameters:
     seed: 1
-    # initial_poses: [x0, y0, theta0, x1, ...]  (unset: random poses from seed)
+    initial_poses: []   # [x0, y0, theta0, x1, ...] [m, m, rad]; empty: random poses from seed
     arena_width: 3.2    # Robotarium arena [m]
     arena_height: 2.0   # [m]
     timing_mode: lockstep  # lockstep | realtime
@@ -41,7 +41,7 @@ replay_node:
     bag: ''             # rosbag2 directory or .mcap file to replay
     rate: 1.0           # speed factor
     loop: false
-    # topics: [/robot_0/pose, ...]  (unset: every topic but /swarm/run_info)
+    topics: []          # [/robot_0/pose, ...]; empty: every topic but /swarm/run_info
     topic_regex: ''
     start_offset: 0.0   # [s]
     wait_for_subscribers: 0

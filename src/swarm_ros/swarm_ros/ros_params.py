@@ -22,7 +22,7 @@ runs at start-up and, through `install_guard`, on every runtime change.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 from typing import Any, Callable, Sequence
 
@@ -47,7 +47,11 @@ _TYPES = {
 
 @dataclass(frozen=True)
 class Spec:
-    """One node parameter: default, description (with unit) and allowed range."""
+    """One node parameter: default, description (with unit) and allowed range.
+
+    An array parameter names its element type in `array_type` (a ParameterType, e.g.
+    PARAMETER_DOUBLE_ARRAY) and has a tuple default, usually ``()``.
+    """
 
     default: Any
     description: str
@@ -90,20 +94,42 @@ def check_choice(name: str, value: Any, spec: Spec) -> None:
 def declare(node: Node, specs: dict[str, Spec]) -> dict[str, Any]:
     """Declare every spec on `node` and return the values it starts with.
 
+    Every parameter gets a value, so rclpy's get_parameters service (which answers
+    nothing when one requested parameter is unset) serves them all. An array parameter
+    (`Spec.array_type`) is declared with its type and, when no override sets it, gets
+    its empty default of that type: rclpy would infer BYTE_ARRAY from a plain ``[]``,
+    and rcl reads ``name: []`` in a parameter file as no value at all.
+
     Raises:
         rclpy.exceptions.InvalidParameterValueException: a value is out of its range.
+        rclpy.exceptions.InvalidParameterTypeException: a value is of the wrong type.
         SwarmClfError: a value is not one of its choices.
     """
     values = {}
     for name, spec in specs.items():
         desc = descriptor(name, spec)
-        default = spec.default
-        if spec.array_type is not None and default is None:
-            default = _ARRAY_TYPES[spec.array_type]
-        param = node.declare_parameter(name, default, desc)
+        if spec.array_type is None:
+            param = node.declare_parameter(name, spec.default, desc)
+        else:
+            param = _declare_array(node, name, spec, desc)
         values[name] = param.value
         check_choice(name, param.value, spec)
     return values
+
+
+def _declare_array(node: Node, name: str, spec: Spec,
+                   desc: ParameterDescriptor) -> Parameter:
+    # Declared writable, so that the default can be set; then read-only if the spec is.
+    kind = _ARRAY_TYPES[spec.array_type]
+    param = node.declare_parameter(name, kind, descriptor(name, replace(spec, read_only=False)))
+    if param.type_ is Parameter.Type.NOT_SET:
+        param = Parameter(name, kind, list(spec.default))
+        result = node.set_parameters([param])[0]
+        if not result.successful:
+            raise SwarmClfError(f'parameter {name}: cannot set its default: {result.reason}')
+    if desc.read_only:
+        node.set_descriptor(name, desc)
+    return node.get_parameter(name)
 
 
 def install_guard(node: Node, specs: dict[str, Spec], values: dict[str, Any],
@@ -144,7 +170,7 @@ def help_text(package: str, node_name: str, doc: str, specs: dict[str, Spec]) ->
              "Parameters (defaults: Table 1 of the paper; every node's are in the file "
              'share/swarm_ros/config/swarm.yaml):']
     for name, spec in specs.items():
-        default = '(none)' if spec.default is None else repr(spec.default)
+        default = repr(list(spec.default) if spec.array_type is not None else spec.default)
         rng = ''
         if spec.choices:
             rng = ' one of ' + ', '.join(spec.choices)

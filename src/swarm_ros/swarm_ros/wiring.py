@@ -77,7 +77,7 @@ ROBOT_SPECS: dict[str, Spec] = _robot_specs()
 SIMULATOR_SPECS = {
     'seed': Spec(1, 'Seed of the random initial poses', 0, 2**31 - 1, read_only=True),
     'initial_poses': Spec(
-        None, 'Explicit initial poses [x0, y0, theta0, x1, ...] in m, m, rad (3 N values); '
+        (), 'Explicit initial poses [x0, y0, theta0, x1, ...] in m, m, rad (3 N values); '
         'empty: random poses from seed', read_only=True,
         array_type=ParameterType.PARAMETER_DOUBLE_ARRAY),
     'arena_width': Spec(ARENA_WIDTH, 'Width of the initial-position rectangle [m]', 0.0, 1e4,
@@ -143,7 +143,7 @@ REPLAY_SPECS = {
                  MAX_REPLAY_RATE, read_only=True),
     'loop': Spec(False, 'Replay the bag again and again (stamps are not rewritten)',
                  read_only=True),
-    'topics': Spec(None, 'Topics to replay (with topic_regex: their union); unset: all but '
+    'topics': Spec((), 'Topics to replay (with topic_regex: their union); empty: all but '
                    '/swarm/run_info', read_only=True,
                    array_type=ParameterType.PARAMETER_STRING_ARRAY),
     'topic_regex': Spec('', 'Replay the topics this regular expression matches in full, '
