@@ -58,14 +58,14 @@ table2: $(STAMPS)/build
 # Each package's tests run from the package folder (the ament linters check the current
 # directory, as under `colcon test`), then the tests that span packages. pytest exits 5
 # when it collects nothing, which fails the target.
-# ROS_DOMAIN_ID: one of this test run's own (from the shell's PID) unless the caller set one.
+# ROS_DOMAIN_ID: each pytest run holds a domain that no other process on the machine uses
+# (swarm_ros.domains) for as long as it runs, unless the caller set ROS_DOMAIN_ID.
+test: HOLD_DOMAIN := python -m swarm_ros.domains --if-unset --
 test: $(STAMPS)/build
-	$(ENV); export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( $$$$ % 50 + 1 ))}; \
-	for pkg in swarm_core swarm_ros swarm_kinematic_sim swarm_clf_controller swarm_bringup; do \
-	  (cd src/$$pkg && python -m pytest -p no:cacheprovider -q test) || exit $$?; \
+	$(ENV); for pkg in swarm_core swarm_ros swarm_kinematic_sim swarm_clf_controller swarm_bringup; do \
+	  (cd src/$$pkg && $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q test) || exit $$?; \
 	done
-	$(ENV); export ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-$$(( $$$$ % 50 + 1 ))}; \
-	python -m pytest -p no:cacheprovider -q test
+	$(ENV); $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q test
 
 clean:
 	rm -rf build install log $(STAMPS) .ros .pytest_cache

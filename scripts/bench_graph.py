@@ -30,7 +30,8 @@ bag (``bag_io.read_run``), the controller's decision time (median of
 SwitchingString.compute_time), next to a bare ``decide()`` of the core at the same N.
 The order of the two executors alternates between repeats. Bags go to a temporary folder
 that is deleted at the end. Discovery is kept on this machine
-(ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) on ROS_DOMAIN_ID 77 unless they are set.
+(ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), on a ROS domain that no other process on the
+machine uses, held for the whole benchmark (``swarm_ros.domains``), unless they are set.
 """
 
 from __future__ import annotations
@@ -52,7 +53,6 @@ import time
 from typing import Callable, Iterator
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-os.environ.setdefault('ROS_DOMAIN_ID', '77')
 
 import numpy as np  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
@@ -62,6 +62,7 @@ from swarm_clf_controller.bag_io import read_run  # noqa: E402
 from swarm_core.initial import random_poses  # noqa: E402
 from swarm_core.params import SwarmParams  # noqa: E402
 from swarm_core.strategies import decide  # noqa: E402
+from swarm_ros.domains import hold_process_domain  # noqa: E402
 from swarm_ros.executors import make_executor  # noqa: E402
 from swarm_ros.wiring import GraphConfig  # noqa: E402
 
@@ -213,6 +214,7 @@ def fmt_ms(seconds: float) -> str:
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print the table; return the exit code."""
     args = parse_args(argv)
+    hold_process_domain()
     start = time.perf_counter()
     steps = int(round(args.duration / SwarmParams().T))
     print('bench_graph: lockstep node graph in one process (simulator, controller, metrics)')

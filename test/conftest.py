@@ -19,9 +19,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from swarm_ros.domains import hold_process_domain
+
 WORKSPACE = Path(__file__).resolve().parents[1]
 
-# Discovery stays on this machine, on a domain of this test run, logs inside the tree.
+# Discovery stays on this machine, on a domain that no other process uses (held by this
+# test run until it ends, unless the caller set ROS_DOMAIN_ID), logs inside the tree.
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 100))
+hold_process_domain()
 os.environ.setdefault('ROS_HOME', str(WORKSPACE / '.ros'))

@@ -16,27 +16,53 @@
 
 from __future__ import annotations
 
+from concurrent.futures import ProcessPoolExecutor
+import multiprocessing
 import os
 
 import numpy as np
 import pytest
+from swarm_bringup import experiment
 from swarm_bringup.experiment import main, run_experiment
 from swarm_clf_controller.bag_io import read_run
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.rollout import rollout
+from swarm_ros.domains import is_held, LOCK_DIR
 
 DURATION = 3.0
 STEPS = int(round(DURATION / 0.033))
 
 
+def _worker_domain(barrier) -> tuple[int, str]:
+    """Run in a worker: wait until the other worker runs too; return pid and domain."""
+    barrier.wait()
+    return os.getpid(), os.environ['ROS_DOMAIN_ID']
+
+
+def test_each_worker_holds_a_domain_of_its_own_while_it_lives():
+    ctx = multiprocessing.get_context('spawn')
+    with ctx.Manager() as manager:
+        # Both tasks wait for each other, so they run in the two workers at once.
+        barrier = manager.Barrier(2, timeout=120)
+        with ProcessPoolExecutor(max_workers=2, mp_context=ctx,
+                                 initializer=experiment._init_worker) as pool:
+            futures = [pool.submit(_worker_domain, barrier) for _ in range(2)]
+            got = dict(f.result(timeout=180) for f in futures)
+            ids = sorted(int(d) for d in got.values())
+            assert len(got) == 2 and len(set(ids)) == 2
+            assert os.environ['ROS_DOMAIN_ID'] not in got.values()
+            assert all(is_held(i) for i in ids)
+    # The workers have exited: their locks are gone (the id may be someone else's now).
+    for pid, domain in got.items():
+        path = LOCK_DIR / f'{domain}.lock'
+        assert not is_held(int(domain)) or path.read_text().strip() != str(pid)
+
+
 def test_parallel_runs_are_isolated_and_each_is_its_seeds_trajectory(tmp_path):
-    # Two domains of this test run's own (tests use 1..50; these 101..200).
-    base = 101 + 2 * (int(os.environ.get('ROS_DOMAIN_ID', '0')) % 50)
     paths = run_experiment(name='exp', runs=4, strategy='sa', duration=DURATION, seed=5,
-                           bag_dir=str(tmp_path), workers=2, domain_base=base,
-                           progress=False)
+                           bag_dir=str(tmp_path), workers=2, progress=False)
     assert [p.rsplit('/', 1)[1] for p in paths] == ['run_0', 'run_1', 'run_2', 'run_3']
     params = SwarmParams()
     for k, path in enumerate(paths):

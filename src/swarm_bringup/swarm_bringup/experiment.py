@@ -18,8 +18,9 @@ Each run is the real graph (simulator_node, controller_node, metrics_node on one
 see :mod:`swarm_bringup.lockstep`), so a study here is what a user would get by
 running the nodes by hand, only faster. Runs go to ``<bag_dir>/<name>/run_<k>/``; run k
 uses seed ``seed + k`` and every bag records its seed and parameters. Worker processes
-run in parallel, each on a ROS domain of its own. The analysis of the whole set (summary
-table, CSV, JSON and the paper's figures) follows.
+run in parallel, each on a ROS domain that no other process on the machine uses (held by
+the worker for its lifetime, see :mod:`swarm_ros.domains`). The analysis of the whole
+set (summary table, CSV, JSON and the paper's figures) follows.
 """
 
 from __future__ import annotations
@@ -36,14 +37,16 @@ from typing import Sequence
 
 from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.strategies import STRATEGIES
+from swarm_ros.domains import hold_process_domain
 from swarm_ros.wiring import GraphConfig
 
 _WORKER_DOMAIN: list[int] = []
 
 
-def _init_worker(domains) -> None:
-    _WORKER_DOMAIN.append(domains.get())
-    os.environ['ROS_DOMAIN_ID'] = str(_WORKER_DOMAIN[0])
+def _init_worker() -> None:
+    # A domain of the worker's own, never the parent's (inherited in ROS_DOMAIN_ID).
+    lease = hold_process_domain(keep_caller=False)
+    _WORKER_DOMAIN.append(lease.domain_id)
 
 
 def _one_run(config: GraphConfig) -> tuple[str, int, float, dict]:
@@ -62,9 +65,11 @@ def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', shield: bo
                    num_robots: int = 6,
                    duration: float = 40.0, seed: int = 0, params: SwarmParams | None = None,
                    arena: tuple[float, float] = (3.2, 2.0), bag_dir: str = 'bags',
-                   workers: int = 2, domain_base: int = 60, overwrite: bool = False,
+                   workers: int = 2, overwrite: bool = False,
                    progress: bool = True) -> list[str]:
     """Run `runs` lockstep runs through the graph; return their bag paths in run order.
+
+    Each worker process holds a ROS domain that no other process uses while it lives.
 
     Raises:
         SwarmClfError: a bad option (names it), or an existing experiment folder without
@@ -92,17 +97,14 @@ def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', shield: bo
             for k in range(runs)]
     workers = min(workers, runs)
     ctx = multiprocessing.get_context('spawn')
-    domains = ctx.Manager().Queue()
-    for w in range(workers):
-        domains.put(domain_base + w)
     bar = None
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=runs, unit='run', desc=f'{name} ({strategy}, N={num_robots})',
                    file=sys.stderr)
     paths: dict[int, str] = {}
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                             initargs=(domains,)) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                             initializer=_init_worker) as pool:
         futures = {pool.submit(_one_run, job): k for k, job in enumerate(jobs)}
         for future in as_completed(futures):
             path, _steps, _wall, final = future.result()
@@ -151,10 +153,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help='integration of one period T (exact)')
     parser.add_argument('--bag-dir', default='bags', help='folder of experiments (bags)')
     parser.add_argument('--workers', type=int, default=os.cpu_count() or 1,
-                        help='parallel worker processes, each on its own ROS domain '
-                             '(default: CPU count)')
-    parser.add_argument('--domain-base', type=int, default=60,
-                        help='ROS domain of worker 0; worker w uses base + w (60)')
+                        help='parallel worker processes, each on a ROS domain that no '
+                             'other process uses (default: CPU count)')
     parser.add_argument('--overwrite', action='store_true',
                         help='replace an existing experiment folder')
     parser.add_argument('--no-analysis', action='store_true',
@@ -169,9 +169,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         params = SwarmParams(integrator=args.integrator)
         run_experiment(name=args.name, runs=args.runs, strategy=args.strategy,
-                       shield=args.shield == 'on', num_robots=args.num_robots, duration=args.duration, seed=args.seed,
-                       params=params, arena=args.arena, bag_dir=args.bag_dir,
-                       workers=args.workers, domain_base=args.domain_base,
+                       shield=args.shield == 'on', num_robots=args.num_robots,
+                       duration=args.duration, seed=args.seed, params=params,
+                       arena=args.arena, bag_dir=args.bag_dir, workers=args.workers,
                        overwrite=args.overwrite)
     except SwarmClfError as exc:
         print(f'swarm_experiment: {exc}', file=sys.stderr)
