@@ -129,8 +129,8 @@ def test_get_parameters_answers_every_listed_parameter_with_a_value(graph, node)
     ('simulator_node', 'initial_poses', ParameterType.PARAMETER_DOUBLE_ARRAY),
     ('replay_node', 'topics', ParameterType.PARAMETER_STRING_ARRAY),
 ])
-def test_an_array_parameter_is_an_empty_array_of_its_type_and_read_only(graph, node, name,
-                                                                          kind):
+def test_an_array_parameter_is_an_empty_array_of_its_type_and_read_only(
+        graph, node, name, kind):
     g = graph()
     server = start(g, node)
     names, values = g.dump(node)
