@@ -3,7 +3,7 @@
 <package format="3">
   <name>swarm_bringup</name>
   <version>0.1.0</version>
-  <description>Runs the whole swarm graph: the in-process lockstep runner and the experiment runner (swarm_experiment) over the simulator, controller and metrics nodes.</description>
+  <description>Runs the whole swarm graph: launch files (swarm, live robots, replay), the in-process lockstep runner and the experiment runner (swarm_experiment) over the simulator, controller and metrics nodes.</description>
   <maintainer email="swarm-clf@example.com">swarm_clf developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -13,6 +13,9 @@
   <exec_depend>swarm_kinematic_sim</exec_depend>
   <exec_depend>swarm_clf_controller</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
+  <!-- The launch files; a real ROS 2 Jazzy install has both (PyPI has neither). -->
+  <exec_depend>launch_ros</exec_depend>
+  <exec_depend>launch_xml</exec_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

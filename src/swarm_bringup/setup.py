@@ -13,6 +13,8 @@
 # limitations under the License.
 
 """Install the swarm_bringup ament_python package."""
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'swarm_bringup'
@@ -24,12 +26,13 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.xml')),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
     maintainer='swarm_clf developers',
     maintainer_email='swarm-clf@example.com',
-    description='Lockstep and experiment runners of the whole swarm graph.',
+    description='Launch files, lockstep and experiment runners of the whole swarm graph.',
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={

@@ -1,0 +1,59 @@
+<?xml version="1.0"?>
+<!-- Copyright 2026 swarm_clf developers. SPDX-License-Identifier: Apache-2.0
+
+     The whole swarm graph: metrics_node (records the bag), controller_node and
+     simulator_node, each with the one parameter file and the run's values.
+       ros2 launch swarm_bringup swarm.launch.xml num_robots:=10 strategy:=sa seed:=3
+     Every <param name= value=> comes after the <param from=> of its node: launch_ros
+     passes them in that order, each name/value pair in a '/**' section of a file of its
+     own, so it overrides the file (whose '/**' section is last, see swarm.yaml).
+     test/test_launch_files.py checks every name, package, executable and default here. -->
+<launch>
+  <arg name="num_robots" default="6" description="Number of robots N"/>
+  <arg name="strategy" default="clf_ca"
+       description="Switching law: clf, clf_ca (collision avoidance), clf_track or sa">
+    <choice value="clf"/>
+    <choice value="clf_ca"/>
+    <choice value="clf_track"/>
+    <choice value="sa"/>
+  </arg>
+  <arg name="timing_mode" default="lockstep"
+       description="lockstep (as fast as the controller answers, with /clock) or realtime">
+    <choice value="lockstep"/>
+    <choice value="realtime"/>
+  </arg>
+  <arg name="seed" default="1" description="Seed of the random initial poses"/>
+  <arg name="duration" default="40.0"
+       description="Simulated time [s], then the simulator and the recorder exit; 0 = forever"/>
+  <arg name="pose_timeout" default="5.0"
+       description="Wait for the rest of a pose set [s]: 5.0 in lockstep, 0.2 in realtime"/>
+  <arg name="run_name" default=""
+       description="Name of the bag folder; empty: run_&lt;date&gt;_&lt;time&gt;"/>
+  <arg name="bag_dir" default="bags" description="Folder of the bags"/>
+
+  <node pkg="swarm_clf_controller" exec="metrics_node" name="metrics_node" output="screen"
+        on_exit="shutdown">
+    <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
+    <param name="num_robots" type="int" value="$(var num_robots)"/>
+    <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
+    <param name="stop_after" type="float" value="$(var duration)"/>
+    <param name="run_name" type="str" value="$(var run_name)"/>
+    <param name="bag_dir" type="str" value="$(var bag_dir)"/>
+  </node>
+
+  <node pkg="swarm_clf_controller" exec="controller_node" name="controller_node"
+        output="screen">
+    <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
+    <param name="num_robots" type="int" value="$(var num_robots)"/>
+    <param name="strategy" type="str" value="$(var strategy)"/>
+    <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
+  </node>
+
+  <node pkg="swarm_kinematic_sim" exec="simulator_node" name="simulator_node" output="screen">
+    <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
+    <param name="num_robots" type="int" value="$(var num_robots)"/>
+    <param name="seed" type="int" value="$(var seed)"/>
+    <param name="timing_mode" type="str" value="$(var timing_mode)"/>
+    <param name="duration" type="float" value="$(var duration)"/>
+  </node>
+</launch>
