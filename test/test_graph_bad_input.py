@@ -249,3 +249,31 @@ def test_metrics_node_survives_rogue_switching_strings(context, tmp_path):
     metrics.close()
     metrics.destroy_node()
     harness.node.destroy_node()
+
+
+@pytest.mark.parametrize('timeout,kept', [(5.0, True), (0.0, False)])
+def test_a_silent_robot_stays_an_obstacle_until_dropped(context, timeout, kept):
+    # Robot 5 would back straight into where robot 4 last was, towards the others.
+    controller = make(ControllerNode, context, pose_timeout=0.3,
+                      stale_obstacle_timeout=timeout)
+    harness = Harness(context)
+    harness.poses = np.array([[1.0, 0.0, 0.3], [1.2, 0.1, 1.0], [1.1, -0.2, 2.0],
+                              [1.3, -0.1, -1.0], [0.0, 0.0, 0.0], [-0.1355, 0.0, math.pi]])
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(controller)
+    executor.add_node(harness.node)
+    assert spin_until(executor, lambda: all(
+        p.get_subscription_count() >= 1 for p in list(harness.pubs.values())[:N]))
+    harness.publish(0)
+    assert spin_until(executor, lambda: len(harness.strings) == 1)
+    first = harness.strings[0]
+    assert first.g[5] > 0 and not first.modes[5]  # robot 4, present, repels it
+    for k in range(1, 4):
+        harness.publish(k, robots=[0, 1, 2, 3, 5])
+        assert spin_until(executor, lambda k=k: len(harness.strings) == k + 1, timeout=5.0)
+    late = harness.strings[-1]
+    assert late.stale.tolist() == [4] and late.g[5] < 0
+    assert bool(late.modes[5]) is not kept
+    assert (late.demoted.tolist() == [5]) is kept
+    controller.destroy_node()
+    harness.node.destroy_node()

@@ -95,6 +95,9 @@ class ControllerNode(Node):
         self._stats_timer = self.create_timer(self._values['stats_period'], self._log_stats,
                                               clock=steady)
         self._known_unknown: set[str] = set()
+        # Last known position and its stamp of every robot, for stale obstacles.
+        self._last_xy = np.full((n, 2), np.nan)
+        self._last_stamp = np.zeros(n, dtype=np.int64)
         self._last_message: SwitchingString | None = None
         self._compute_times: list[float] = []
         self.decisions = 0
@@ -145,6 +148,7 @@ class ControllerNode(Node):
         modes = np.zeros(n, dtype=bool)
         g = np.full(n, np.nan)
         v = v_dot = float('nan')
+        demoted = np.zeros(0, dtype=np.int64)
         if pose_set.newly_absent:
             self.get_logger().warn(
                 f'no pose from robots {list(pose_set.newly_absent)} within '
@@ -152,8 +156,13 @@ class ControllerNode(Node):
                 throttle_duration_sec=5.0)
         if pose_set.present.size >= 2:
             poses = poses_from_fields(pose_set.rows)
+            self._last_xy[pose_set.present] = poses[:, :2]
+            self._last_stamp[pose_set.present] = pose_set.stamp_ns
+            obstacles, margins = self._stale_obstacles(pose_set)
             try:
-                result = decide(self.strategy, poses, self.params, target=self.target)
+                result = decide(self.strategy, poses, self.params, target=self.target,
+                                shield=None if self._values['shield'] else False,
+                                obstacles=obstacles, margins=margins)
             except (SwarmClfError, ArithmeticError, ValueError) as exc:
                 self.get_logger().error(f'decision failed, all robots mode 0: {exc!r}',
                                         throttle_duration_sec=2.0)
@@ -161,6 +170,7 @@ class ControllerNode(Node):
                 modes[pose_set.present] = result.sigma
                 g[pose_set.present] = result.g
                 v, v_dot = float(result.v), float(result.v_dot)
+                demoted = pose_set.present[result.demoted]
         else:
             self.get_logger().warn('fewer than 2 robots report: all robots mode 0',
                                    throttle_duration_sec=5.0)
@@ -172,12 +182,30 @@ class ControllerNode(Node):
         msg.v = v
         msg.v_dot = v_dot
         msg.stale = [int(i) for i in pose_set.stale]
+        msg.demoted = [int(i) for i in demoted]
         msg.compute_time = time.perf_counter() - start
         self._compute_times.append(msg.compute_time)
         self.decisions += 1
         self._last_message = msg
         self._duplicates = 0
         self._publish(msg)
+
+    def _stale_obstacles(self, pose_set) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Return the last positions of the stale robots and how far they may be from them.
+
+        A robot that stopped reporting may have moved at most |v_t1| per second since its
+        last pose, and may move during the coming period too; after
+        stale_obstacle_timeout (in the poses' time) it is dropped.
+        """
+        stale = pose_set.stale[~np.isnan(self._last_xy[pose_set.stale, 0])]
+        if stale.size == 0:
+            return None, None
+        age = (pose_set.stamp_ns - self._last_stamp[stale]) * 1e-9
+        keep = age <= self._values['stale_obstacle_timeout']
+        if not keep.any():
+            return None, None
+        reach = abs(self.params.v_t1) * (age[keep] + self.params.T)
+        return self._last_xy[stale[keep]], reach
 
     def _publish(self, msg: SwitchingString) -> None:
         for pub, bit in zip(self._mode_pubs, msg.modes):

@@ -23,6 +23,10 @@ string,
 
 and the argmin of eq. 25 over all 2^N strings is the per-robot sign test of eq. 12:
 sigma_i = 1 iff g_i < 0 (a tie g_i = 0 gives mode 0). No law ever enumerates strings.
+A tie must survive rounding: each law bounds the rounding error of every g_i from the
+magnitudes of its terms, and a g_i within that bound of 0 counts as 0, so coincident
+robots (the O(N) centroid form gives -2e-17 for three robots at one point) and exactly
+cancelling neighbours take mode 0.
 
 Laws (each optionally plus the tracking term of a target p_o, eq. 14-16 and 24):
 
@@ -39,7 +43,11 @@ Laws (each optionally plus the tracking term of a target p_o, eq. 14-16 and 24):
 
 V is C^1 at d = d_bar (phi = phi' = 0 on both sides). It has a pole at d = d_min; the
 barrier only repels while d > d_min (for d < d_min the paper's weight attracts), so the
-law relies on pairs never jumping below d_min within one period.
+law relies on pairs never jumping below d_min within one period, which the collision
+shield (`swarm_core.shield`) enforces. A pair at exactly d_min adds -inf times the sign
+of (p_i - p_k) . v_t e_i to g_i, whatever the pair's orientation: mode 1 only for a
+robot whose move takes it away from every such pair (0 when the move is perpendicular,
+NaN, i.e. mode 0, when the pairs disagree).
 
 Units: positions in m, V in m^2 (the barrier branch of the collision-avoidance V is
 dimensionless, as the paper's W^alpha makes it), g and V-dot in V's unit per second.
@@ -58,6 +66,7 @@ __all__ = [
     'LawResult',
     'block_rows',
     'collision_avoidance_law',
+    'finish',
     'lyapunov',
     'pair_potential',
     'plain_law',
@@ -81,6 +90,8 @@ class LawResult(NamedTuple):
         sigma: Switching string, bool (N,) or (B, N); True = mode 1.
         v: Value of the CLF V, float (or (B,) array for a batch).
         v_dot: V-dot = sum_i sigma_i g_i <= 0, float (or (B,) array).
+        demoted: bool like sigma: robots the collision shield turned to mode 0 (all
+            False when no shield was applied).
 
     """
 
@@ -88,41 +99,55 @@ class LawResult(NamedTuple):
     sigma: np.ndarray
     v: float | np.ndarray
     v_dot: float | np.ndarray
+    demoted: np.ndarray | None = None
 
 
-def sign_rule(g: np.ndarray) -> np.ndarray:
+def sign_rule(g: np.ndarray, tolerance: np.ndarray | float = 0.0) -> np.ndarray:
     """Switching string of eq. 12: mode 1 iff g_i < 0 (g_i >= 0 or NaN gives mode 0).
+
+    A g_i within `tolerance` (the bound of its rounding error) of 0 is a tie: mode 0.
 
     Because V-dot = sum_i sigma_i g_i is linear in sigma, this is the argmin of eq. 25
     over all 2^N strings (unique up to robots with g_i = 0, which take mode 0).
 
     Args:
         g: Coefficients g_i, any shape.
+        tolerance: Non-negative bound(s) of the rounding error of g, broadcast to g.
 
     Returns:
         bool array of the shape of g.
 
     """
-    return np.asarray(g) < 0.0
+    return np.asarray(g) < -np.asarray(tolerance)
 
 
-def _finish(g: np.ndarray, v: np.ndarray) -> LawResult:
-    """Apply the sign rule and package a LawResult (scalars for a single run)."""
-    sigma = sign_rule(g)
+#: Machine epsilon: the rounding bounds of g are multiples of it times the magnitude of
+#: the terms of g_i.
+_EPS = float(np.finfo(np.float64).eps)
+
+
+def finish(g: np.ndarray, v: np.ndarray | float, sigma: np.ndarray,
+           demoted: np.ndarray | None = None) -> LawResult:
+    """Package a LawResult with V-dot = sum_i sigma_i g_i (scalars for a single run)."""
     v_dot = np.where(sigma, g, 0.0).sum(axis=-1)
+    if demoted is None:
+        demoted = np.zeros(np.shape(sigma), dtype=np.bool_)
     if np.ndim(v) == 0:
-        return LawResult(g, sigma, float(v), float(v_dot))
-    return LawResult(g, sigma, v, v_dot)
+        return LawResult(g, sigma, float(v), float(v_dot), demoted)
+    return LawResult(g, sigma, v, v_dot, demoted)
 
 
 def _tracking(p: np.ndarray, e: np.ndarray, target: np.ndarray | None,
-              v_t: float) -> tuple[np.ndarray | float, np.ndarray | float]:
-    """Tracking terms h (..., N) and 1/2 sum |p_i - p_o|^2 (...) of eq. 14-16."""
+              v_t: float) -> tuple[np.ndarray | float, np.ndarray | float,
+                                   np.ndarray | float]:
+    """Tracking terms h (..., N), 1/2 sum |p_i - p_o|^2 (...) and h's rounding bound."""
     if target is None:
-        return 0.0, 0.0
+        return 0.0, 0.0, 0.0
     q = p - target[..., None, :]
     h = v_t * (q[..., 0] * e[..., 0] + q[..., 1] * e[..., 1])
-    return h, 0.5 * (q[..., 0] ** 2 + q[..., 1] ** 2).sum(axis=-1)
+    size = np.abs(p).sum(axis=-1) + np.abs(target[..., None, :]).sum(axis=-1)
+    return h, 0.5 * (q[..., 0] ** 2 + q[..., 1] ** 2).sum(axis=-1), \
+        8.0 * _EPS * abs(v_t) * size
 
 
 def _setup(poses: object, target: object | None) -> tuple[np.ndarray, np.ndarray,
@@ -161,8 +186,12 @@ def plain_law(poses: np.ndarray, params: SwarmParams,
     dy = p[..., 1] - p[..., 1].mean(axis=-1, keepdims=True)
     g = (v_t * n) * (dx * e[..., 0] + dy * e[..., 1])
     v = 0.5 * n * (dx * dx + dy * dy).sum(axis=-1)
-    h, vo = _tracking(p, e, tgt, v_t)
-    return _finish(g + h, v + vo)
+    h, vo, h_tol = _tracking(p, e, tgt, v_t)
+    # dx carries the rounding of p_i and of the mean (at most about N eps max |p|).
+    size = np.abs(p).sum(axis=-1) + n * np.abs(p).max(axis=-2).sum(axis=-1)[..., None]
+    tol = 8.0 * _EPS * abs(v_t) * n * size + h_tol
+    g = g + h
+    return finish(g, v + vo, sign_rule(g, tol))
 
 
 def pair_potential(d: np.ndarray, params: SwarmParams) -> tuple[np.ndarray, np.ndarray]:
@@ -247,7 +276,8 @@ def collision_avoidance_law(poses: np.ndarray, params: SwarmParams,
         block: Rows per block, or None to choose it from BLOCK_ELEMENTS.
 
     Returns:
-        LawResult. Coincident robots or a pair at exactly d_min give non-finite g/V.
+        LawResult. Coincident robots add nothing to each other's g; a pair at exactly
+        d_min gives an infinite V and the g described in the module docstring.
 
     Raises:
         SwarmClfError: For invalid poses, target or block.
@@ -264,7 +294,10 @@ def collision_avoidance_law(poses: np.ndarray, params: SwarmParams,
     rows = block_rows(nb, n, block)
     gx = np.empty((nb, n))
     gy = np.empty((nb, n))
+    size = np.empty((nb, n))
+    pole = np.zeros((nb, n))
     vrow = np.empty((nb, n))
+    v_t = params.v_t1
     for start, stop in row_blocks(n, rows):
         dx = px[:, start:stop, None] - px[:, None, :]
         dy = py[:, start:stop, None] - py[:, None, :]
@@ -274,15 +307,28 @@ def collision_avoidance_law(poses: np.ndarray, params: SwarmParams,
             coef = dphi / d
         # A robot's own entry, and coincident robots (no direction between them), add 0.
         coef[d == 0.0] = 0.0
+        infinite = np.isinf(coef)
+        if infinite.any():
+            # At the pole, only the sign of the projection on the move counts (see the
+            # module docstring); summing coef dx and coef dy would depend on orientation.
+            along = v_t * (dx * ex[:, start:stop, None] + dy * ey[:, start:stop, None])
+            with np.errstate(invalid='ignore'):
+                term = np.where(infinite, np.where(along == 0.0, 0.0, -np.inf * along),
+                                0.0)
+            pole[:, start:stop] = term.sum(axis=-1)
+            coef[infinite] = 0.0
         own = np.arange(start, stop)
         phi[:, own - start, own] = 0.0
         gx[:, start:stop] = (coef * dx).sum(axis=-1)
         gy[:, start:stop] = (coef * dy).sum(axis=-1)
+        size[:, start:stop] = (np.abs(coef) * (np.abs(dx) + np.abs(dy))).sum(axis=-1)
         vrow[:, start:stop] = phi.sum(axis=-1)
-    g = (params.v_t1 * (gx * ex + gy * ey)).reshape(batch_shape + (n,))
+    g = (v_t * (gx * ex + gy * ey) + pole).reshape(batch_shape + (n,))
+    tol = ((n + 16) * _EPS * abs(v_t) * size).reshape(batch_shape + (n,))
     v = (0.5 * vrow.sum(axis=-1)).reshape(batch_shape)
-    h, vo = _tracking(p, e, tgt, params.v_t1)
-    return _finish(g + h, v + vo)
+    h, vo, h_tol = _tracking(p, e, tgt, v_t)
+    g = g + h
+    return finish(g, v + vo, sign_rule(g, tol + h_tol))
 
 
 def lyapunov(poses: np.ndarray, params: SwarmParams, kind: str,

@@ -67,6 +67,7 @@ class Trajectory(NamedTuple):
         g: float64 (steps, N): the law's coefficients at step k (NaN for 'sa').
         v: float64 (steps,): V at the observed poses_k (NaN for 'sa').
         v_dot: float64 (steps,): V-dot of sigma_k (NaN for 'sa').
+        demoted: bool (steps, N): robots the collision shield turned to mode 0 at step k.
 
     """
 
@@ -75,6 +76,7 @@ class Trajectory(NamedTuple):
     g: np.ndarray
     v: np.ndarray
     v_dot: np.ndarray
+    demoted: np.ndarray
 
 
 class BatchTrajectory(NamedTuple):
@@ -85,6 +87,8 @@ class BatchTrajectory(NamedTuple):
         final_modes: bool (B, N) string applied in the last step (all False if steps = 0).
         record_steps: int (K,) step indices k at which metrics were recorded.
         metrics: name -> (K, B) array of each recorded metric.
+        wanted: int (B,) mode-1 decisions of the law over all steps, before the shield.
+        demoted: int (B,) of those, the ones the collision shield turned to mode 0.
 
     """
 
@@ -92,6 +96,8 @@ class BatchTrajectory(NamedTuple):
     final_modes: np.ndarray
     record_steps: np.ndarray
     metrics: dict[str, np.ndarray]
+    wanted: np.ndarray
+    demoted: np.ndarray
 
 
 def _check_steps(steps: object) -> int:
@@ -107,8 +113,8 @@ def _seen(poses: np.ndarray, observe: Observer | None) -> np.ndarray:
 
 
 def rollout(poses0: np.ndarray, params: SwarmParams, strategy: str, steps: int, *,
-            target: np.ndarray | None = None,
-            observe: Observer | None = None) -> Trajectory:
+            target: np.ndarray | None = None, observe: Observer | None = None,
+            shield: bool | None = None) -> Trajectory:
     """Simulate `steps` periods of the closed loop and keep everything.
 
     Args:
@@ -118,6 +124,7 @@ def rollout(poses0: np.ndarray, params: SwarmParams, strategy: str, steps: int, 
         steps: Number of periods, >= 0 (duration = steps * T).
         target: Target p_o (2,), m, for the tracking laws.
         observe: Map from the true poses to what the controller sees, or None.
+        shield: The collision shield (see `strategies.decide`; None: its default).
 
     Returns:
         Trajectory with poses (steps + 1, N, 3) and per-step modes, g, V, V-dot.
@@ -136,16 +143,18 @@ def rollout(poses0: np.ndarray, params: SwarmParams, strategy: str, steps: int, 
     g = np.empty((steps,) + lead + (n,))
     v = np.empty((steps,) + lead)
     v_dot = np.empty((steps,) + lead)
+    demoted = np.empty((steps,) + lead + (n,), dtype=np.bool_)
     traj[0] = poses
     for k in range(steps):
-        res = decide(strategy, _seen(traj[k], observe), params, target)
+        res = decide(strategy, _seen(traj[k], observe), params, target, shield=shield)
         validate_modes(res.sigma, poses.shape[:-1], name='observed modes')
         modes[k] = res.sigma
         g[k] = res.g
         v[k] = res.v
         v_dot[k] = res.v_dot
+        demoted[k] = res.demoted
         traj[k + 1] = step_unchecked(traj[k], res.sigma, params)
-    return Trajectory(traj, modes, g, v, v_dot)
+    return Trajectory(traj, modes, g, v, v_dot, demoted)
 
 
 def _state_metrics(poses: np.ndarray, params: SwarmParams, names: Sequence[str],
@@ -172,7 +181,8 @@ def _state_metrics(poses: np.ndarray, params: SwarmParams, names: Sequence[str],
 def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str, steps: int, *,
                   target: np.ndarray | None = None, observe: Observer | None = None,
                   record_every: int = 0,
-                  metrics: Sequence[str] = DEFAULT_BATCH_METRICS) -> BatchTrajectory:
+                  metrics: Sequence[str] = DEFAULT_BATCH_METRICS,
+                  shield: bool | None = None) -> BatchTrajectory:
     """Simulate B independent runs at once, keeping only the final poses and metrics.
 
     Args:
@@ -185,6 +195,7 @@ def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str, steps:
         record_every: Record `metrics` at steps 0, e, 2e, ... and at `steps` (e > 0);
             0 records nothing.
         metrics: Names from BATCH_METRICS to record.
+        shield: The collision shield (see `strategies.decide`; None: its default).
 
     Returns:
         BatchTrajectory.
@@ -212,11 +223,13 @@ def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str, steps:
     wants_decision = any(name in _DECISION_METRICS for name in names)
     series: dict[str, list[np.ndarray]] = {name: [] for name in names}
     last_modes = np.zeros(poses.shape[:2], dtype=np.bool_)
+    wanted = np.zeros(poses.shape[0], dtype=np.int64)
+    demoted = np.zeros(poses.shape[0], dtype=np.int64)
     for k in range(steps + 1):
         recording = k in record_set
         res = None
         if k < steps or (recording and wants_decision):
-            res = decide(strategy, _seen(poses, observe), params, target)
+            res = decide(strategy, _seen(poses, observe), params, target, shield=shield)
             validate_modes(res.sigma, poses.shape[:-1], name='observed modes')
         if recording:
             values = _state_metrics(poses, params, names, delta_star)
@@ -228,6 +241,8 @@ def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str, steps:
                 series[name].append(np.asarray(values[name]))
         if k < steps and res is not None:
             last_modes = res.sigma
+            wanted += (res.sigma | res.demoted).sum(axis=-1)
+            demoted += res.demoted.sum(axis=-1)
             poses = step_unchecked(poses, res.sigma, params)
     return BatchTrajectory(
         final_poses=poses,
@@ -235,4 +250,6 @@ def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str, steps:
         record_steps=np.asarray(record, dtype=np.int64),
         metrics={name: (np.stack(vals) if vals else np.empty((0, poses.shape[0])))
                  for name, vals in series.items()},
+        wanted=wanted,
+        demoted=demoted,
     )

@@ -28,10 +28,11 @@ for exactly that geometry; a ray along the direction of travel (backwards) would
 different controller. So the sensor here looks FORWARD along
 e_i = (cos theta_i, sin theta_i), opposite to the mode-1 direction of travel.
 
-As in the paper, a robot about to collide stops and rotates (mode 0): if its own mode-1
-step would end closer than 2 r to another robot's current position, and closer than it
-is now, it takes mode 0. Moving away from a robot already in contact stays allowed, so
-robots do not lock together.
+As in the paper, a robot about to collide stops and rotates (mode 0). Its move is
+checked against every other robot's next path, not only their current positions, over
+the whole period (the collision shield at 2 r, `swarm_core.shield`), until the string is
+consistent, so two robots that move at once cannot interpenetrate. Moving away from a
+robot already in contact stays allowed, so robots do not lock together.
 
 O(N^2) time, with pair temporaries in blocks of rows as in the collision-avoidance law.
 """
@@ -39,11 +40,11 @@ O(N^2) time, with pair temporaries in blocks of rows as in the collision-avoidan
 from __future__ import annotations
 
 import numpy as np
-from swarm_core.dynamics import step_unchecked
 from swarm_core.laws import block_rows, row_blocks
 from swarm_core.params import SwarmParams, validate_poses
+from swarm_core.shield import shield, ShieldResult
 
-__all__ = ['about_to_collide', 'sa_modes', 'sensor_readings']
+__all__ = ['sa_modes', 'sa_shielded', 'sensor_readings']
 
 
 def sensor_readings(poses: np.ndarray, params: SwarmParams, *,
@@ -88,44 +89,33 @@ def sensor_readings(poses: np.ndarray, params: SwarmParams, *,
     return out.reshape(shape)
 
 
-def about_to_collide(poses: np.ndarray, params: SwarmParams, *,
-                     block: int | None = None) -> np.ndarray:
-    """Robots whose own mode-1 step would bring them closer than 2 r to another robot.
+def sa_shielded(poses: np.ndarray, params: SwarmParams, *,
+                obstacles: np.ndarray | None = None, margins: np.ndarray | None = None,
+                block: int | None = None) -> ShieldResult:
+    """Return the SA string with its collision stop: mode 1 iff nothing seen and safe.
 
-    The step is taken with the others at their current positions; only steps that also
-    reduce that distance count, so separating from a robot in contact is allowed.
+    The stop is the collision shield at 2 r (bodies touching): a robot whose move would
+    overlap another body at any time of the period, with every other robot on its own
+    next path, rotates instead, until the string is consistent (`swarm_core.shield`).
 
     Args:
-        poses: (N, 3) or (B, N, 3) poses, m and rad.
-        params: Parameters (r, wheel speeds, T, integrator).
-        block: Rows per block of pair temporaries, or None for automatic.
+        poses: (N, 3) or (B, N, 3) poses [x, y, theta], m and rad.
+        params: Robot parameters.
+        obstacles: (M, 2) still points to keep 2 r plus a margin from (single run).
+        margins: (M,) extra distance from each obstacle, m.
+        block: Rows per block of the sensor's pair temporaries, or None for automatic.
 
     Returns:
-        bool (N,) or (B, N).
+        ShieldResult: the string, and the robots the stop turned to mode 0.
 
     Raises:
         SwarmClfError: For invalid poses or block.
 
     """
     poses = validate_poses(poses)
-    shape = poses.shape[:-1]
-    n = shape[-1]
-    flat = poses.reshape(-1, n, 3)
-    moved = step_unchecked(flat, np.ones(flat.shape[:2], dtype=np.bool_), params)
-    px, py = flat[..., 0], flat[..., 1]
-    qx, qy = moved[..., 0], moved[..., 1]
-    limit = (2.0 * params.r) ** 2
-    out = np.empty(flat.shape[:2], dtype=np.bool_)
-    for start, stop in row_blocks(n, block_rows(flat.shape[0], n, block)):
-        now = (px[:, None, :] - px[:, start:stop, None]) ** 2 \
-            + (py[:, None, :] - py[:, start:stop, None]) ** 2
-        nxt = (px[:, None, :] - qx[:, start:stop, None]) ** 2 \
-            + (py[:, None, :] - qy[:, start:stop, None]) ** 2
-        bad = (nxt < limit) & (nxt < now)
-        own = np.arange(start, stop)
-        bad[:, own - start, own] = False
-        out[:, start:stop] = bad.any(axis=-1)
-    return out.reshape(shape)
+    wanted = ~sensor_readings(poses, params, block=block)
+    return shield(poses, wanted, params, safety=2.0 * params.r, obstacles=obstacles,
+                  margins=margins)
 
 
 def sa_modes(poses: np.ndarray, params: SwarmParams, *,
@@ -144,5 +134,4 @@ def sa_modes(poses: np.ndarray, params: SwarmParams, *,
         SwarmClfError: For invalid poses or block.
 
     """
-    seen = sensor_readings(poses, params, block=block)
-    return ~seen & ~about_to_collide(poses, params, block=block)
+    return sa_shielded(poses, params, block=block).sigma

@@ -18,19 +18,27 @@
 - 'clf_ca': collision-avoidance CLF, eq. 17-23 (with a target: eq. 24);
 - 'clf_track': collision-avoidance CLF plus tracking of a target, eq. 24 (target needed);
 - 'sa': the self-organised aggregation baseline (Gauci et al. 2014), see `sa`.
+
+clf_ca and clf_track pass their string through the collision shield (`shield`) unless
+`decide(..., shield=False)` asks for the paper's exact law; sa always stops robots
+whose bodies would overlap within the period (the shield at 2 r).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from swarm_core.laws import collision_avoidance_law, LawResult, plain_law
+from swarm_core.laws import collision_avoidance_law, finish, LawResult, plain_law
 from swarm_core.params import SwarmClfError, SwarmParams, validate_poses
-from swarm_core.sa import sa_modes
+from swarm_core.sa import sa_shielded
+from swarm_core.shield import shield as apply_shield
 
-__all__ = ['STRATEGIES', 'STRATEGY_DESCRIPTIONS', 'decide', 'validate_strategy']
+__all__ = ['SHIELDED', 'STRATEGIES', 'STRATEGY_DESCRIPTIONS', 'decide', 'validate_strategy']
 
 #: Strategy names accepted by `decide` (and by the controller node's parameter).
 STRATEGIES = ('clf', 'clf_ca', 'clf_track', 'sa')
+
+#: Strategies whose string goes through the collision shield unless told otherwise.
+SHIELDED = ('clf_ca', 'clf_track')
 
 #: name -> one-line description, e.g. for a ROS ParameterDescriptor.
 STRATEGY_DESCRIPTIONS = {
@@ -60,7 +68,9 @@ def validate_strategy(strategy: object) -> str:
 
 
 def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
-           target: np.ndarray | None = None) -> LawResult:
+           target: np.ndarray | None = None, *, shield: bool | None = None,
+           obstacles: np.ndarray | None = None,
+           margins: np.ndarray | None = None) -> LawResult:
     """Switching string of a strategy at the given poses.
 
     Args:
@@ -69,27 +79,39 @@ def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
         params: Robot parameters.
         target: Target p_o (2,) or (B, 2), m: optional for 'clf' and 'clf_ca', required
             for 'clf_track', ignored by 'sa'.
+        shield: Apply the collision shield (`swarm_core.shield`, safety distance
+            params.d_safe) to the law's string; None: on for SHIELDED strategies. 'sa'
+            always has its own (bodies, 2 r).
+        obstacles: (M, 2) still points the shield keeps robots d_safe + margin from
+            (single run; e.g. robots whose poses stopped arriving).
+        margins: (M,) extra distance from each obstacle, m.
 
     Returns:
-        LawResult; for 'sa', g, v and v_dot are NaN (no Lyapunov function).
+        LawResult; sigma is the shielded string, v_dot = sum sigma_i g_i of it, and
+        demoted marks the robots the shield turned to mode 0. For 'sa', g, v and v_dot
+        are NaN (no Lyapunov function).
 
     Raises:
         SwarmClfError: For an unknown strategy, a missing target or invalid inputs.
 
     """
     strategy = validate_strategy(strategy)
+    if strategy == 'sa':
+        safe = sa_shielded(poses, params, obstacles=obstacles, margins=margins)
+        batch = safe.sigma.shape[:-1]
+        return finish(np.full(safe.sigma.shape, np.nan),
+                      np.full(batch, np.nan) if batch else float('nan'),
+                      safe.sigma, safe.demoted)
     if strategy == 'clf':
-        return plain_law(poses, params, target)
-    if strategy == 'clf_ca':
-        return collision_avoidance_law(poses, params, target)
-    if strategy == 'clf_track':
-        if target is None:
+        law = plain_law(poses, params, target)
+    else:
+        if strategy == 'clf_track' and target is None:
             raise SwarmClfError('target', None, "a point [x, y] (m) for strategy 'clf_track'")
-        return collision_avoidance_law(poses, params, target)
-    poses = validate_poses(poses)
-    sigma = sa_modes(poses, params)
-    nan = np.full(sigma.shape, np.nan)
-    if sigma.ndim == 1:
-        return LawResult(nan, sigma, float('nan'), float('nan'))
-    return LawResult(nan, sigma, np.full(sigma.shape[:-1], np.nan),
-                     np.full(sigma.shape[:-1], np.nan))
+        law = collision_avoidance_law(poses, params, target)
+    if shield is None:
+        shield = strategy in SHIELDED
+    if not shield:
+        return law
+    safe = apply_shield(validate_poses(poses), law.sigma, params, priority=law.g,
+                        obstacles=obstacles, margins=margins)
+    return finish(law.g, law.v, safe.sigma, safe.demoted)

@@ -341,3 +341,73 @@ def test_coincident_robots_give_finite_coefficients():
     # Robot 2's coefficient is the sum of its two pair terms, which are then equal.
     alone = collision_avoidance_law(poses[1:], P)
     assert result.g[2] == pytest.approx(2 * alone.g[1], rel=1e-12)
+
+
+def _rotate(poses, angle):
+    c, s = np.cos(angle), np.sin(angle)
+    out = poses.copy()
+    out[:, 0] = c * poses[:, 0] - s * poses[:, 1]
+    out[:, 1] = s * poses[:, 0] + c * poses[:, 1]
+    out[:, 2] = poses[:, 2] + angle
+    return out
+
+
+@pytest.mark.parametrize('point', [(0.5, 0.3), (0.1, -0.7), (1.234567, 9.87654321),
+                                   (-3.6490349497758876, 2.214883401940817)])
+def test_coincident_robots_are_an_exact_tie_in_both_laws(point):
+    # Three robots at one point: V does not change whichever moves, so all take mode 0
+    # (the centroid form alone rounds to g = +-1e-17 and would move some).
+    poses = np.array([[*point, 0.4], [*point, 2.0], [*point, -1.3]])
+    for law in (plain_law, collision_avoidance_law):
+        res = law(poses, P)
+        assert not res.sigma.any(), (law.__name__, res.g)
+        assert np.all(np.abs(res.g) < 1e-14)
+
+
+def test_the_tie_rule_would_see_a_rounding_g():
+    # At this point the mean rounds: g is +-1e-16, not 0, and the unrounded sign test
+    # would move a robot; the tie rule does not.
+    point = (-3.6490349497758876, 2.214883401940817)
+    poses = np.array([[*point, 0.4], [*point, 2.0], [*point, -1.3]])
+    res = plain_law(poses, P)
+    assert (res.g < 0.0).any() and not res.sigma.any()
+
+
+def test_a_tiny_but_real_g_still_moves_a_robot():
+    # Positions 1e-9 m apart give |g| far above rounding: the sign rule decides.
+    poses = np.array([[0.5, 0.3, 0.0], [0.5 + 1e-9, 0.3, 0.0], [0.5 - 1e-9, 0.3, np.pi]])
+    res = plain_law(poses, P)
+    assert res.sigma.any()
+
+
+def test_a_pair_at_exactly_d_min_is_decided_the_same_in_every_orientation():
+    # Robot 1 at exactly d_min from robot 0, in directions on and off the axes, heading
+    # so that its mode-1 move (along -e) leads straight away: always g = -inf, mode 1.
+    # (Summing coef dx and coef dy gave NaN, i.e. mode 0, on the axes and -inf off them.)
+    rng = np.random.default_rng(5)
+    angles = [0.0, np.pi / 2, np.pi, -np.pi / 2]
+    while len(angles) < 12:
+        a = rng.uniform(-np.pi, np.pi)
+        if np.hypot(P.d_min * np.cos(a), P.d_min * np.sin(a)) == P.d_min:
+            angles.append(a)
+    for a in angles:
+        x, y = P.d_min * np.cos(a), P.d_min * np.sin(a)
+        poses = np.array([[0.0, 0.0, a], [x, y, a + np.pi], [3.0, 3.0, 1.0]])
+        assert np.hypot(x, y) == P.d_min
+        res = collision_avoidance_law(poses, P)
+        assert res.g[1] == -np.inf and res.sigma[1], a
+
+
+def test_at_the_pole_only_a_move_away_is_mode_1():
+    # v_t < 0: mode 1 moves along -e. Robot 1 at d_min above robot 0: heading -pi / 2
+    # moves it up, away (g = -inf, mode 1); pi / 2 moves it down, closer (g = +inf, mode 0);
+    # heading 0 moves it sideways, neither closer nor away at first order (a tie: mode 0).
+    for heading, expected, g in ((-np.pi / 2, True, -np.inf), (np.pi / 2, False, np.inf),
+                                 (0.0, False, None)):
+        poses = np.array([[0.0, 0.0, 0.0], [0.0, P.d_min, heading], [1.0, 0.0, 1.0]])
+        res = collision_avoidance_law(poses, P)
+        assert bool(res.sigma[1]) is expected
+        if g is not None:
+            assert res.g[1] == g
+        else:
+            assert np.isfinite(res.g[1]) and not np.isnan(res.g[1])

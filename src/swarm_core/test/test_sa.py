@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 from swarm_core.dynamics import step
+from swarm_core.initial import random_poses
+from swarm_core.metrics import min_pair_distance
 from swarm_core.params import SwarmParams
-from swarm_core.sa import about_to_collide, sa_modes, sensor_readings
+from swarm_core.sa import sa_modes, sa_shielded, sensor_readings
 
 P = SwarmParams()
 R = P.r
@@ -80,7 +82,7 @@ def test_robot_about_to_back_into_another_stops():
     assert not sensor_readings(poses, P)[0]
     moved = step(poses, np.array([True, False]), P)
     assert np.hypot(*(moved[0, :2] - poses[1, :2])) < 2 * R
-    assert about_to_collide(poses, P)[0]
+    assert sa_shielded(poses, P).demoted[0]
     assert not sa_modes(poses, P)[0]
 
 
@@ -91,7 +93,7 @@ def test_moving_away_from_a_robot_in_contact_is_allowed():
     assert d0 < 2 * R and not sensor_readings(poses, P)[0]
     moved = step(poses, np.array([True, False]), P)
     assert np.hypot(*(moved[0, :2] - poses[1, :2])) > d0
-    assert not about_to_collide(poses, P)[0]
+    assert not sa_shielded(poses, P).demoted[0]
     assert sa_modes(poses, P)[0]
 
 
@@ -104,3 +106,47 @@ def test_batch_and_blocks_equal_single_runs():
     for b in range(5):
         np.testing.assert_array_equal(modes[b], sa_modes(batch[b], P))
         np.testing.assert_array_equal(modes[b], sa_modes(batch[b], P, block=1))
+
+
+def test_robots_that_move_at_once_never_overlap():
+    # Dense random swarms, every pair at least 2 r apart: after the SA step, and at every
+    # sub-step of it, no two bodies overlap, with every robot moving as SA decided.
+    rng = np.random.default_rng(7)
+    fine = P.replace(T=P.T / 50)
+    checked_moves = 0
+    for trial in range(200):
+        n = int(rng.integers(3, 16))
+        poses = random_poses(n, seed=trial, width=0.6, height=0.6, min_spacing=2 * R,
+                             params=P)
+        sigma = sa_modes(poses, P)
+        checked_moves += int(sigma.sum())
+        now = poses
+        for _ in range(50):
+            now = step(now, sigma, fine)
+            assert min_pair_distance(now) >= 2 * R - 1e-12
+    assert checked_moves > 200  # the check covered real moves
+
+
+def test_the_old_guard_would_have_let_two_movers_overlap():
+    # Two robots side by side moving the same way, the rear one faster on its arc: each
+    # step alone, against the other's current position, is fine; together they are not.
+    rng = np.random.default_rng(3)
+    found = 0
+    for _ in range(20000):
+        poses = np.array([[0.0, 0.0, rng.uniform(-np.pi, np.pi)],
+                          [*rng.uniform(-0.125, 0.125, 2), rng.uniform(-np.pi, np.pi)]])
+        if np.hypot(*poses[1, :2]) < 2 * R:
+            continue
+        both = step(poses, np.array([True, True]), P)
+        alone0 = step(poses, np.array([True, False]), P)
+        alone1 = step(poses, np.array([False, True]), P)
+        joint_overlap = np.hypot(*(both[0, :2] - both[1, :2])) < 2 * R
+        each_fine = (np.hypot(*(alone0[0, :2] - poses[1, :2])) >= 2 * R
+                     and np.hypot(*(alone1[1, :2] - poses[0, :2])) >= 2 * R)
+        if joint_overlap and each_fine:
+            found += 1
+            result = sa_shielded(poses, P)
+            assert result.demoted.sum() == 1  # one of them waits, not both
+            after = step(poses, result.sigma, P)
+            assert np.hypot(*(after[0, :2] - after[1, :2])) >= 2 * R
+    assert found > 0

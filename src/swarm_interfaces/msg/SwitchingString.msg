@@ -27,8 +27,13 @@ float64 v
 float64 v_dot
 
 # Indices of the robots whose pose was missing or older than the timeout at this
-# decision; they were sent mode 0.
+# decision; they were sent mode 0 (and, while stale_obstacle_timeout allows, their last
+# pose was an obstacle for the collision shield).
 uint32[] stale
+
+# Indices of the robots the law put in mode 1 and the collision shield turned to mode 0,
+# because their move would have brought a pair closer than d_safe within the period.
+uint32[] demoted
 
 # Wall time the controller spent computing this decision [s].
 float64 compute_time

@@ -1,0 +1,262 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The collision shield: demote robots to mode 0 until no pair comes too close (pure).
+
+The laws are continuous-time; sampled at T a robot can cross the barrier of eq. 18
+within one period. The next period's motion of every robot is known exactly, though:
+mode 0 keeps the centre, and mode 1 follows a known arc (a straight segment with forward
+Euler, or when omega1 = 0). For a candidate string the shield computes, for every pair
+that could come close, the smallest centre distance over the whole period along those
+swept paths (not only at the end points), in closed form:
+
+- both robots on arcs of the same angular speed omega: their relative position is
+  c + rho w(psi0 + omega tau), with w(psi) = (cos psi, sin psi), a point on a circle;
+  one robot on an arc and the other still: the same form;
+- straight segments: c + tau dv.
+
+A pair is unsafe when that distance falls below its threshold, min(d_safe, d0) (d0 the
+distance now): pairs at least d_safe apart must stay so, and a pair already closer must
+not come closer. Static robots never make a pair unsafe, so demoting robots to mode 0
+always ends with a safe string (all mode 0 moves no centre).
+
+Which robots are demoted: one per run and round, until the string is safe: among the
+movers of the unsafe pairs, the one in the most unsafe pairs (a greedy vertex cover),
+ties going to the largest priority (for the CLF laws g_i, i.e. the move that lowers V
+least), then to the lowest index. A pair with one mover forces that mover out.
+
+Obstacles (e.g. the last pose of a robot that stopped reporting) are still points that
+robots must keep d_safe plus a margin away from.
+
+The guarantee assumes that the plant follows the model within one period: the shield is
+exact for the model's motion, not for wheel slip, latency or a pose error.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from scipy.spatial import cKDTree
+from swarm_core.dynamics import step_unchecked
+from swarm_core.params import SwarmParams
+
+__all__ = ['DENSE_MAX_N', 'ShieldResult', 'shield', 'swept_min_distance']
+
+#: Up to this N every pair is a candidate (dense); above, candidates come from a KD-tree.
+DENSE_MAX_N = 64
+
+#: A pair is unsafe when its swept distance is below its threshold by more than this [m]
+#: (rounding of the closed forms; a robot's step is 5.6e-3 m with Table 1).
+TOLERANCE = 1e-12
+
+
+class ShieldResult(NamedTuple):
+    """Outcome of the shield.
+
+    Attributes:
+        sigma: bool (N,) or (B, N): the safe string.
+        demoted: bool like sigma: robots the shield turned from mode 1 to mode 0.
+        rounds: Number of demotion rounds taken (0: the candidate string was safe).
+
+    """
+
+    sigma: np.ndarray
+    demoted: np.ndarray
+    rounds: int
+
+
+def _unit(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.cos(phi), np.sin(phi)
+
+
+def swept_min_distance(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
+                       i: np.ndarray, j: np.ndarray, params: SwarmParams) -> np.ndarray:
+    """Smallest centre distance of pairs (i, j) over one period, along the swept paths.
+
+    Args:
+        start: (M_robots, 3) poses at the start of the period (one flat run or a batch
+            flattened to robots), m and rad.
+        end: (M_robots, 3) poses at its end, `step_unchecked(start, moving)`.
+        moving: bool (M_robots,): mode 1.
+        i: int (P,) first robot of each pair (flat index).
+        j: int (P,) second robot of each pair.
+        params: Robot parameters (v_t1, omega1, T, integrator).
+
+    Returns:
+        float64 (P,): min over tau in [0, T] of |p_i(tau) - p_j(tau)|, m.
+
+    """
+    d0 = np.hypot(start[i, 0] - start[j, 0], start[i, 1] - start[j, 1])
+    d1 = np.hypot(end[i, 0] - end[j, 0], end[i, 1] - end[j, 1])
+    out = np.minimum(d0, d1)
+    mi, mj = moving[i], moving[j]
+    some = mi | mj
+    if not some.any():
+        return out
+    omega, v_t, period = params.omega1, params.v_t1, params.T
+    dx = start[i, 0] - start[j, 0]
+    dy = start[i, 1] - start[j, 1]
+    if params.integrator == 'euler' or omega == 0.0:
+        # Straight segments: r(tau) = dp + tau dv.
+        ci, si = _unit(start[i, 2])
+        cj, sj = _unit(start[j, 2])
+        dvx = v_t * (np.where(mi, ci, 0.0) - np.where(mj, cj, 0.0))
+        dvy = v_t * (np.where(mi, si, 0.0) - np.where(mj, sj, 0.0))
+        speed2 = dvx * dvx + dvy * dvy
+        with np.errstate(divide='ignore', invalid='ignore'):
+            tau = np.clip(-(dx * dvx + dy * dvy) / speed2, 0.0, period)
+        tau = np.where(speed2 > 0.0, tau, 0.0)
+        inner = np.hypot(dx + tau * dvx, dy + tau * dvy)
+        return np.minimum(out, np.where(some, inner, out))
+    # Arcs of radius R = v / omega about c = p + R (-sin th, cos th)... written with
+    # u(phi) = (sin phi, -cos phi) = w(phi - pi/2): p(tau) = p0 + R (u(th + omega tau) - u(th)).
+    radius = v_t / omega
+    ti, tj = start[i, 2], start[j, 2]
+    both = mi & mj
+    ui_x, ui_y = np.sin(ti), -np.cos(ti)
+    uj_x, uj_y = np.sin(tj), -np.cos(tj)
+    cx = dx - radius * (np.where(mi, ui_x, 0.0) - np.where(mj, uj_x, 0.0))
+    cy = dy - radius * (np.where(mi, ui_y, 0.0) - np.where(mj, uj_y, 0.0))
+    # Both move: R (u(a) - u(b)) = 2 R sin((a - b) / 2) w((a + b) / 2).
+    rho = np.where(both, 2.0 * radius * np.sin(0.5 * (ti - tj)),
+                   np.where(mi, radius, -radius))
+    psi0 = np.where(both, 0.5 * (ti + tj), np.where(mi, ti, tj) - 0.5 * np.pi)
+    # |c + rho w(psi)| is smallest where rho w(psi) points against c.
+    sign = np.where(rho >= 0.0, 1.0, -1.0)
+    psi_star = np.arctan2(-sign * cy, -sign * cx)
+    two_pi = 2.0 * np.pi
+    if omega > 0.0:
+        tau = np.mod(psi_star - psi0, two_pi) / omega
+    else:
+        tau = np.mod(psi0 - psi_star, two_pi) / -omega
+    interior = some & (tau <= period) & (rho != 0.0)
+    inner = np.abs(np.hypot(cx, cy) - np.abs(rho))
+    return np.where(interior, np.minimum(out, inner), out)
+
+
+def _candidates(points: np.ndarray, run: np.ndarray, radius: float,
+                n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (i < j, flat indices) of one run closer than `radius` at the start."""
+    if n <= DENSE_MAX_N:
+        a, b = np.triu_indices(n, 1)
+        runs = points.shape[0] // n
+        i = (np.arange(runs)[:, None] * n + a[None, :]).ravel()
+        j = (np.arange(runs)[:, None] * n + b[None, :]).ravel()
+        near = np.hypot(points[i, 0] - points[j, 0], points[i, 1] - points[j, 1]) < radius
+        return i[near], j[near]
+    # Runs side by side in x, far enough apart that no pair spans two runs.
+    span = float(np.ptp(points[:, 0])) + 2.0 * radius + 1.0
+    shifted = np.column_stack([points[:, 0] + run * span, points[:, 1]])
+    pairs = cKDTree(shifted).query_pairs(radius, output_type='ndarray')
+    if pairs.size == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    return pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+
+
+def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
+           priority: np.ndarray | None = None, safety: float | None = None,
+           obstacles: np.ndarray | None = None,
+           margins: np.ndarray | None = None) -> ShieldResult:
+    """Demote robots of a candidate string to mode 0 until the next period is safe.
+
+    Args:
+        poses: (N, 3) or (B, N, 3) poses at the start of the period (as the controller
+            sees them), m and rad.
+        sigma: bool (N,) or (B, N): the candidate string (True = mode 1).
+        params: Robot parameters (the motion of the period, and d_safe).
+        priority: Like sigma, float: among robots in as many unsafe pairs, the one with
+            the largest priority is demoted first (pass g_i); None: all equal.
+        safety: Safety distance, m (default `params.d_safe`).
+        obstacles: (M, 2) still points robots must keep away from (single run only).
+        margins: (M,) extra distance from each obstacle, m (default 0).
+
+    Returns:
+        ShieldResult with the safe string; see the module docstring for the choice.
+
+    """
+    safety = params.d_safe if safety is None else float(safety)
+    poses = np.asarray(poses, dtype=np.float64)
+    sigma = np.asarray(sigma, dtype=np.bool_)
+    shape = sigma.shape
+    n = shape[-1]
+    flat = poses.reshape(-1, 3)
+    runs = flat.shape[0] // n
+    wanted = sigma.reshape(-1)
+    moving = wanted.copy()
+    prio = (np.zeros(flat.shape[0]) if priority is None
+            else np.nan_to_num(np.asarray(priority, dtype=np.float64).reshape(-1),
+                               nan=-np.inf))
+    run = np.repeat(np.arange(runs), n)
+    reach = abs(params.v_t1) * params.T  # no centre moves further in one period
+    extra = 0.0
+    if obstacles is not None and len(obstacles):
+        if runs != 1:
+            raise ValueError('obstacles are for a single run (poses of shape (N, 3))')
+        obstacles = np.asarray(obstacles, dtype=np.float64).reshape(-1, 2)
+        margins = (np.zeros(len(obstacles)) if margins is None
+                   else np.asarray(margins, dtype=np.float64).reshape(-1))
+        extra = float(margins.max(initial=0.0))
+        # Obstacles are robots that never move, appended after the N robots.
+        flat = np.vstack([flat, np.column_stack([obstacles, np.zeros(len(obstacles))])])
+        run = np.concatenate([run, np.zeros(len(obstacles), np.int64)])
+        prio = np.concatenate([prio, np.full(len(obstacles), -np.inf)])
+    else:
+        obstacles = None
+    total = flat.shape[0]
+    radius = safety + extra + 2.0 * reach + TOLERANCE
+    if obstacles is None:
+        i, j = _candidates(flat, run, radius, n)
+    else:
+        tree = cKDTree(flat[:, :2])
+        pairs = tree.query_pairs(radius, output_type='ndarray')
+        pairs = pairs[pairs[:, 0] < n] if pairs.size else np.zeros((0, 2), np.int64)
+        i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+    threshold = np.full(i.shape, safety)
+    if obstacles is not None:
+        obstacle_pair = j >= n
+        threshold[obstacle_pair] += margins[j[obstacle_pair] - n]
+    d0 = np.hypot(flat[i, 0] - flat[j, 0], flat[i, 1] - flat[j, 1])
+    threshold = np.minimum(threshold, d0) - TOLERANCE
+    rounds = 0
+    while True:
+        move_all = np.zeros(total, dtype=np.bool_)
+        move_all[:moving.size] = moving
+        live = move_all[i] | move_all[j]
+        if not live.any():
+            break
+        li, lj = i[live], j[live]
+        end = step_unchecked(flat, move_all, params)
+        dmin = swept_min_distance(flat, end, move_all, li, lj, params)
+        bad = dmin < threshold[live]
+        if not bad.any():
+            break
+        rounds += 1
+        bi, bj = li[bad], lj[bad]
+        count = np.zeros(total)
+        np.add.at(count, bi[move_all[bi]], 1.0)
+        np.add.at(count, bj[move_all[bj]], 1.0)
+        per_run = count[:moving.size].reshape(runs, n)
+        worst = per_run.max(axis=1)
+        key = np.where((per_run == worst[:, None]) & (per_run > 0),
+                       prio[:moving.size].reshape(runs, n), -np.inf)
+        # Runs without an unsafe pair demote nobody this round.
+        pick = np.flatnonzero(worst > 0)
+        choice = np.argmax(key[pick], axis=1)
+        tie = np.isneginf(key[pick]).all(axis=1)
+        if tie.any():  # every candidate has priority -inf (e.g. NaN g): lowest index
+            choice[tie] = np.argmax(per_run[pick][tie] == worst[pick][tie, None], axis=1)
+        moving[pick * n + choice] = False
+    final = moving.reshape(shape)
+    return ShieldResult(final, wanted.reshape(shape) & ~final, rounds)
