@@ -16,9 +16,10 @@
 """Safety evidence: collisions with and without the collision shield, by batched rollout.
 
 Runs `runs` closed-loop runs through the pure core (`swarm_core.rollout.rollout_batch`,
-no ROS) from the default initial conditions: positions uniform in the Robotarium arena
-(3.2 m x 2.0 m) scaled by sqrt(N / 6), so every N starts at the paper's density, pairs at
-least d_bar apart, headings uniform; run k uses seed + k. Prints a progress line per
+no ROS) from the simulator's default initial conditions: positions uniform in the
+Robotarium arena (3.2 m x 2.0 m), pairs at least d_bar apart, headings uniform; run k
+uses seed + k. Above N = 50 the arena grows by sqrt(N / 50) (200 robots do not fit in it
+at that spacing), so larger swarms start as dense as 50 robots; --arena-scale overrides. Prints a progress line per
 chunk of runs on stderr and, as its last line on stdout, one JSON object:
 
 - ``runs``, ``runs_with_collision`` (some pair closer than 2 r at some step),
@@ -27,7 +28,8 @@ chunk of runs on stderr and, as its last line on stdout, one JSON object:
 - ``mean_delta_tilde`` and ``mean_eta`` [%] at the final step,
 - ``demoted_fraction``: the share of the law's mode-1 decisions the shield turned to
   mode 0 (0 with ``--shield off``),
-- and the settings: strategy, shield, num_robots, seed, duration, integrator, wall_s.
+- and the settings: strategy, shield, num_robots, seed, duration, integrator, arena [m],
+  wall_s.
 """
 
 from __future__ import annotations
@@ -71,6 +73,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help="the collision shield (on); off: the paper's exact law")
     parser.add_argument('--integrator', default='exact', choices=('exact', 'euler'),
                         help='integration of each period (exact)')
+    parser.add_argument('--arena-scale', type=float, default=None,
+                        help='arena side factor (default 1 up to N = 50, sqrt(N / 50) above)')
     return parser.parse_args(argv)
 
 
@@ -88,7 +92,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f'safety.py: {exc}', file=sys.stderr)
         return 2
     n = args.num_robots
-    scale = math.sqrt(max(n, 6) / 6.0)
+    scale = (math.sqrt(max(n, 50) / 50.0) if args.arena_scale is None
+             else args.arena_scale)
     chunk = max(1, min(args.runs, CHUNK_PAIRS // (n * n)))
     shield = args.shield == 'on'
     collided = below = 0
@@ -123,6 +128,7 @@ def main(argv: list[str] | None = None) -> int:
         'demoted_fraction': demoted / wanted if wanted else 0.0,
         'strategy': args.strategy, 'shield': args.shield, 'num_robots': n,
         'seed': args.seed, 'duration': steps * params.T, 'integrator': args.integrator,
+        'arena': [ARENA_WIDTH * scale, ARENA_HEIGHT * scale],
         'wall_s': round(time.perf_counter() - tic, 1),
     }
     print(json.dumps(result))

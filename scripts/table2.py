@@ -16,7 +16,8 @@
 """The paper's experiment (Table 2, Fig. 3-5) through the lockstep node graph.
 
 N = 6, 100 runs of 40 s, T = 0.033 s, initial positions uniform in the Robotarium arena
-(3.2 m x 2.0 m), for clf_ca and for sa, with the same seeds 0..99 for both. Then the
+(3.2 m x 2.0 m), for clf_ca (with the collision shield, the default), for sa, and for
+clf_ca without the shield (the paper's exact law), with the same seeds 0..99 for all. Then the
 summary and the figures (into docs/table2/), and our table beside the paper's
 (printed, and written to docs/table2/table2.md). Run through ``make table2``.
 """
@@ -57,20 +58,23 @@ def fmt(value) -> str:
     return '-' if value is None else f'{value:.2f}'
 
 
-def report(summary: dict, runs: int, wall: float, command: str) -> str:
+def report(summary: dict, paper_law: dict, runs: int, wall: float, command: str) -> str:
     groups = {g['strategy']: g for g in summary['groups']}
+    rows = [('sa', 'sa', groups.get('sa')),
+            ('clf_ca', 'clf_ca (shield)', groups.get('clf_ca')),
+            ('clf_ca', "clf_ca (paper's law)",
+             next((g for g in paper_law['groups'] if g['strategy'] == 'clf_ca'), None))]
     lines = [
         '| strategy | delta (paper) | delta (ours) | delta~ (paper) | delta~ (ours) | '
         'eta % (paper) | eta % (ours) | kappa = 1 | collisions (runs) |',
         '|---|---|---|---|---|---|---|---|---|',
     ]
-    for strategy in ('sa', 'clf_ca'):
-        g = groups.get(strategy)
+    for strategy, label, g in rows:
         if g is None:
             continue
         paper = PAPER[strategy]
         lines.append(
-            f'| {strategy} | {fmt(paper["delta"])} | {fmt(g["delta"]["mean"])} '
+            f'| {label} | {fmt(paper["delta"])} | {fmt(g["delta"]["mean"])} '
             f'[{fmt(g["delta"]["min"])}, {fmt(g["delta"]["max"])}] | '
             f'{fmt(paper["delta_tilde"])} | {fmt(g["delta_tilde"]["mean"])} | '
             f'{fmt(paper["eta"])} | {fmt(g["eta"]["mean"])} | '
@@ -78,7 +82,9 @@ def report(summary: dict, runs: int, wall: float, command: str) -> str:
             f'({g["runs_with_collision"]}) |')
     machine = f'{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}'
     lines += ['', f'Mean (with [min, max]) of the final values over {runs} runs of each '
-              f'strategy, through the lockstep node graph. Command: `{command}`; wall time '
+              f'strategy, through the lockstep node graph, seeds 0..{runs - 1} for every '
+              "row. clf_ca (shield) is the default controller; clf_ca (paper's law) the "
+              f'same runs with shield = false. Command: `{command}`; wall time '
               f'{wall:.0f} s on {machine}.']
     return '\n'.join(lines)
 
@@ -90,17 +96,25 @@ def main(argv=None) -> int:
         run_experiment(name=f'{args.name}/{strategy}', runs=args.runs, strategy=strategy,
                        duration=args.duration, seed=0, bag_dir=args.bag_dir,
                        workers=args.workers, overwrite=True)
+    run_experiment(name=f'{args.name}_paper_law/clf_ca', runs=args.runs, strategy='clf_ca',
+                   shield=False, duration=args.duration, seed=0, bag_dir=args.bag_dir,
+                   workers=args.workers, overwrite=True)
     runs_wall = time.perf_counter() - start
     out = Path(args.out)
     code = analyze([str(Path(args.bag_dir) / args.name), '--out', str(out), '--figures',
                     '--run-index', str(min(50, args.runs)), '-q'])
     if code != 0:
         return code
+    code = analyze([str(Path(args.bag_dir) / f'{args.name}_paper_law'), '--out',
+                    str(out / 'paper_law'), '-q'])
+    if code != 0:
+        return code
     wall = time.perf_counter() - start
     summary = json.loads((out / 'summary.json').read_text())
+    paper_law = json.loads((out / 'paper_law' / 'summary.json').read_text())
     command = 'make table2' if argv is None and len(sys.argv) == 1 else \
         'python scripts/table2.py ' + ' '.join(sys.argv[1:])
-    text = report(summary, args.runs, wall, command)
+    text = report(summary, paper_law, args.runs, wall, command)
     (out / 'table2.md').write_text(text + '\n')
     print(f'\nTable 2 ({args.runs} runs per strategy; runs {runs_wall:.0f} s, '
           f'total {wall:.0f} s):\n')
