@@ -180,7 +180,8 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
         msg = T[topics.SWITCHING_STRING_TYPE](
             header=Header(stamp=stamp, frame_id=''), strategy=strategy,
             modes=modes[k].copy(), g=g[k].copy(), v=values['v'], v_dot=values['v_dot'],
-            stale=np.nonzero(stale[k])[0].astype(np.uint32), compute_time=compute_time[k])
+            stale=np.nonzero(stale[k])[0].astype(np.uint32),
+            demoted=np.zeros(0, dtype=np.uint32), compute_time=compute_time[k])
         put(topics.SWITCHING_STRING_TOPIC, t, msg, topics.SWITCHING_STRING_TYPE)
         for i in range(n):
             put(topics.mode_topic(i), t, T[topics.MODE_TYPE](data=bool(modes[k, i])),
