@@ -315,7 +315,7 @@ def collision_avoidance_law(poses: np.ndarray, params: SwarmParams,
             with np.errstate(invalid='ignore'):
                 term = np.where(infinite, np.where(along == 0.0, 0.0, -np.inf * along),
                                 0.0)
-            pole[:, start:stop] = term.sum(axis=-1)
+                pole[:, start:stop] = term.sum(axis=-1)  # +inf - inf: NaN, mode 0
             coef[infinite] = 0.0
         own = np.arange(start, stop)
         phi[:, own - start, own] = 0.0

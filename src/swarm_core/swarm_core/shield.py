@@ -24,7 +24,8 @@ swept paths (not only at the end points), in closed form:
 - both robots on arcs of the same angular speed omega: their relative position is
   c + rho w(psi0 + omega tau), with w(psi) = (cos psi, sin psi), a point on a circle;
   one robot on an arc and the other still: the same form;
-- straight segments: c + tau dv.
+- straight segments (Euler, omega1 = 0): c + s dm, s in [0, 1]; a nearly straight arc
+  is taken as its chord less its sagitta, a lower bound.
 
 A pair is unsafe when that distance falls below its threshold, min(d_safe, d0) (d0 the
 distance now): pairs at least d_safe apart must stay so, and a pair already closer must
@@ -52,7 +53,8 @@ from scipy.spatial import cKDTree
 from swarm_core.dynamics import step_unchecked
 from swarm_core.params import SwarmParams
 
-__all__ = ['DENSE_MAX_N', 'ShieldResult', 'shield', 'swept_min_distance']
+__all__ = ['DENSE_MAX_N', 'STRAIGHT_RADIUS', 'ShieldResult', 'TOLERANCE', 'shield',
+           'swept_min_distance']
 
 #: Up to this N every pair is a candidate (dense); above, candidates come from a KD-tree.
 DENSE_MAX_N = 64
@@ -60,6 +62,11 @@ DENSE_MAX_N = 64
 #: A pair is unsafe when its swept distance is below its threshold by more than this [m]
 #: (rounding of the closed forms; a robot's step is 5.6e-3 m with Table 1).
 TOLERANCE = 1e-12
+
+#: Above this turning radius [m] an arc is handled as its chord less its sagitta: the arc
+#: form subtracts quantities of the radius's size, so it would lose about radius * 1e-16
+#: m (1e-13 m here, under TOLERANCE), and the sagitta is then below 1e-8 m per step.
+STRAIGHT_RADIUS = 1e3
 
 
 class ShieldResult(NamedTuple):
@@ -75,10 +82,6 @@ class ShieldResult(NamedTuple):
     sigma: np.ndarray
     demoted: np.ndarray
     rounds: int
-
-
-def _unit(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    return np.cos(phi), np.sin(phi)
 
 
 def swept_min_distance(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
@@ -108,21 +111,25 @@ def swept_min_distance(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
     omega, v_t, period = params.omega1, params.v_t1, params.T
     dx = start[i, 0] - start[j, 0]
     dy = start[i, 1] - start[j, 1]
-    if params.integrator == 'euler' or omega == 0.0:
-        # Straight segments: r(tau) = dp + tau dv.
-        ci, si = _unit(start[i, 2])
-        cj, sj = _unit(start[j, 2])
-        dvx = v_t * (np.where(mi, ci, 0.0) - np.where(mj, cj, 0.0))
-        dvy = v_t * (np.where(mi, si, 0.0) - np.where(mj, sj, 0.0))
-        speed2 = dvx * dvx + dvy * dvy
+    radius = v_t / omega if omega != 0.0 else np.inf
+    if params.integrator == 'euler' or abs(radius) > STRAIGHT_RADIUS:
+        # Straight segments from start to end: r(s) = dp + s (move_i - move_j), s in
+        # [0, 1]. Exact for Euler and for omega1 = 0; a nearly straight arc (whose radius
+        # would cost the arc form its precision) stays within its sagitta of its chord,
+        # which is subtracted once per moving robot, so the result stays a lower bound.
+        mx = (end[i, 0] - start[i, 0]) - (end[j, 0] - start[j, 0])
+        my = (end[i, 1] - start[i, 1]) - (end[j, 1] - start[j, 1])
+        length2 = mx * mx + my * my
         with np.errstate(divide='ignore', invalid='ignore'):
-            tau = np.clip(-(dx * dvx + dy * dvy) / speed2, 0.0, period)
-        tau = np.where(speed2 > 0.0, tau, 0.0)
-        inner = np.hypot(dx + tau * dvx, dy + tau * dvy)
+            frac = np.clip(-(dx * mx + dy * my) / length2, 0.0, 1.0)
+        frac = np.where(length2 > 0.0, frac, 0.0)
+        inner = np.hypot(dx + frac * mx, dy + frac * my)
+        if params.integrator == 'exact' and omega != 0.0:
+            sagitta = abs(v_t * period) * abs(omega * period) / 8.0
+            inner = inner - sagitta * (mi.astype(float) + mj.astype(float))
         return np.minimum(out, np.where(some, inner, out))
-    # Arcs of radius R = v / omega about c = p + R (-sin th, cos th)... written with
-    # u(phi) = (sin phi, -cos phi) = w(phi - pi/2): p(tau) = p0 + R (u(th + omega tau) - u(th)).
-    radius = v_t / omega
+    # Arcs of radius R = v / omega, written with u(phi) = (sin phi, -cos phi) =
+    # w(phi - pi / 2): p(tau) = p0 + R (u(th + omega tau) - u(th)).
     ti, tj = start[i, 2], start[j, 2]
     both = mi & mj
     ui_x, ui_y = np.sin(ti), -np.cos(ti)
