@@ -18,6 +18,7 @@ DURATION ?= 40.0
 STRATEGY ?= clf_ca
 SEED ?= 1
 RUN ?= demo
+HOLD_DOMAIN := python -m swarm_ros.domains --if-unset --
 
 .PHONY: all venv build demo table2 test clean distclean
 all: build
@@ -47,8 +48,10 @@ $(STAMPS)/build: $(STAMPS)/venv $(SRC_FILES)
 	touch $@
 build: $(STAMPS)/build
 
+# The demo's three processes run on a ROS domain no other process uses (unless the caller
+# set ROS_DOMAIN_ID), held for as long as the demo runs (swarm_ros.domains).
 demo: $(STAMPS)/build
-	$(ENV); python scripts/run_demo.py --num-robots $(N) --duration $(DURATION) \
+	$(ENV); $(HOLD_DOMAIN) python scripts/run_demo.py --num-robots $(N) --duration $(DURATION) \
 	  --strategy $(STRATEGY) --seed $(SEED) --run-name $(RUN)
 
 # The paper's Table 2 and Fig. 3-5: 2 x 100 runs of 40 s through the lockstep graph.
@@ -60,7 +63,6 @@ table2: $(STAMPS)/build
 # when it collects nothing, which fails the target.
 # ROS_DOMAIN_ID: each pytest run holds a domain that no other process on the machine uses
 # (swarm_ros.domains) for as long as it runs, unless the caller set ROS_DOMAIN_ID.
-test: HOLD_DOMAIN := python -m swarm_ros.domains --if-unset --
 test: $(STAMPS)/build
 	$(ENV); for pkg in swarm_core swarm_ros swarm_kinematic_sim swarm_clf_controller swarm_bringup; do \
 	  (cd src/$$pkg && $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q test) || exit $$?; \
