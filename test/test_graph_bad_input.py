@@ -134,14 +134,20 @@ def spin_until(executor, condition, timeout=10.0):
     return False
 
 
-def test_controller_survives_rogue_input_and_a_silent_robot(context):
-    controller = make(ControllerNode, context, pose_timeout=0.3)
-    harness = Harness(context)
+def connected(controller, harness, context):
+    """Return an executor spinning both, once the harness's pose topics are matched."""
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(controller)
     executor.add_node(harness.node)
     assert spin_until(executor, lambda: all(
         p.get_subscription_count() >= 1 for p in list(harness.pubs.values())[:N]))
+    return executor
+
+
+def test_controller_survives_rogue_input_and_a_silent_robot(context):
+    controller = make(ControllerNode, context, pose_timeout=0.3)
+    harness = Harness(context)
+    executor = connected(controller, harness, context)
 
     harness.publish(0)
     assert spin_until(executor, lambda: len(harness.strings) == 1)
@@ -197,11 +203,7 @@ def test_simulator_refuses_overlapping_initial_poses_and_model_changes(context):
 def test_a_pose_from_the_future_does_not_stall_the_controller(context):
     controller = make(ControllerNode, context, pose_timeout=0.3)
     harness = Harness(context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(controller)
-    executor.add_node(harness.node)
-    assert spin_until(executor, lambda: all(
-        p.get_subscription_count() >= 1 for p in list(harness.pubs.values())[:N]))
+    executor = connected(controller, harness, context)
     harness.publish(0)
     assert spin_until(executor, lambda: len(harness.strings) == 1)
     far = 10**9  # steps: about a year ahead
@@ -259,11 +261,7 @@ def test_a_silent_robot_stays_an_obstacle_until_dropped(context, timeout, kept):
     harness = Harness(context)
     harness.poses = np.array([[1.0, 0.0, 0.3], [1.2, 0.1, 1.0], [1.1, -0.2, 2.0],
                               [1.3, -0.1, -1.0], [0.0, 0.0, 0.0], [-0.1355, 0.0, math.pi]])
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(controller)
-    executor.add_node(harness.node)
-    assert spin_until(executor, lambda: all(
-        p.get_subscription_count() >= 1 for p in list(harness.pubs.values())[:N]))
+    executor = connected(controller, harness, context)
     harness.publish(0)
     assert spin_until(executor, lambda: len(harness.strings) == 1)
     first = harness.strings[0]
