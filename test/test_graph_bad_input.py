@@ -275,3 +275,29 @@ def test_a_silent_robot_stays_an_obstacle_until_dropped(context, timeout, kept):
     assert (late.demoted.tolist() == [5]) is kept
     controller.destroy_node()
     harness.node.destroy_node()
+
+
+def test_a_change_of_law_with_a_pair_below_d_min_says_what_keeps_it_apart(context, capfd):
+    # After sa, two robots are 2.05 r apart, inside d_min: switching to clf_ca warns that
+    # the shield holds them, switching to the unshielded plain law that nothing does.
+    controller = make(ControllerNode, context, strategy='sa')
+    harness = Harness(context)
+    harness.poses = random_poses(N, seed=3)
+    harness.poses[1, :2] = harness.poses[0, :2] + [2.05 * 0.055, 0.0]
+    executor = connected(controller, harness, context)
+    harness.publish(0)
+    assert spin_until(executor, lambda: len(harness.strings) == 1)
+    capfd.readouterr()
+    assert controller.set_parameters([Parameter('strategy', value='clf_ca')])[0].successful
+    out = capfd.readouterr()
+    text = out.out + out.err
+    assert 'robots 0 and 1' in text and 'below d_min' in text and 'shield' in text
+    assert controller.set_parameters([Parameter('strategy', value='clf')])[0].successful
+    out = capfd.readouterr()
+    assert 'no shield is active' in out.out + out.err
+    # A change that leaves the law as it is says nothing.
+    assert controller.set_parameters([Parameter('target_x', value=0.5)])[0].successful
+    out = capfd.readouterr()
+    assert 'below d_min' not in out.out + out.err
+    controller.destroy_node()
+    harness.node.destroy_node()

@@ -36,7 +36,7 @@ from std_msgs.msg import Bool
 from swarm_core.geometry import poses_from_fields
 from swarm_core.params import SwarmClfError, SwarmParams, validate_target
 from swarm_core.pose_sets import Offer, PoseCollector
-from swarm_core.strategies import decide
+from swarm_core.strategies import decide, SHIELDED
 from swarm_interfaces.msg import SwitchingString
 from swarm_ros import topics
 from swarm_ros.cdr import pose_row
@@ -108,7 +108,34 @@ class ControllerNode(Node):
 
     def _apply(self, candidate: dict) -> None:
         """Validate and take a full set of parameter values (start-up or runtime)."""
+        before = (getattr(self, 'strategy', None), getattr(self, '_values', {}).get('shield'))
         self.params, self.strategy, self.target = control_config(candidate)
+        if before[0] is not None and before != (self.strategy, candidate['shield']):
+            self._warn_if_too_close(self.strategy, candidate['shield'])
+
+    def _warn_if_too_close(self, strategy: str, shield: bool) -> None:
+        """Say, on a change of law, which pair is below d_min and what keeps it apart."""
+        known = ~np.isnan(self._last_xy[:, 0])
+        if known.sum() < 2:
+            return
+        xy = self._last_xy[known]
+        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
+        d[np.diag_indices_from(d)] = np.inf
+        if d.min() >= self.params.d_min:
+            return
+        i, j = np.unravel_index(np.argmin(d), d.shape)
+        robots = np.flatnonzero(known)[[i, j]].tolist()
+        if strategy in SHIELDED and shield:
+            guard = ('the collision shield moves neither closer, though the law attracts '
+                     'below d_min: they stay where they are until another robot moves')
+        elif strategy == 'sa':
+            guard = 'sa only keeps bodies from overlapping (2 r); they may come closer'
+        else:
+            guard = 'no shield is active: below d_min the law attracts, they may collide'
+        self.get_logger().warn(
+            f'strategy {strategy} (shield {"on" if shield else "off"}) starts with robots '
+            f'{robots[0]} and {robots[1]} {d.min():.4g} m apart, below d_min = '
+            f'{self.params.d_min:.4g} m: {guard}')
 
     def _pose_callback(self, index: int):
         def callback(data: bytes) -> None:
