@@ -46,7 +46,7 @@ from swarm_clf_controller.bag_io import BagWriter
 from swarm_core.geometry import poses_from_fields
 from swarm_core.metrics import compute_metrics
 from swarm_core.packing import delta_star
-from swarm_core.pose_sets import Offer, PoseCollector, PoseSet
+from swarm_core.pose_sets import Offer, PoseCollector, PoseSet, StampGuard
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_ros import topics
 from swarm_ros.cdr import decode_pose, pose_row
@@ -80,6 +80,10 @@ class MetricsNode(Node):
         self._sets: dict[int, PoseSet] = {}
         self._strategy: str | None = None
         self._strings: dict[int, tuple[SwitchingString, float]] = {}
+        # Decisions are guarded against the newest decision, not against the metrics
+        # written: the recorder may lag the controller by many steps of simulated time.
+        self._string_guard = StampGuard(self.collector.max_ahead_ns)
+        self.newest_string_ns: int | None = None
         self.last_stamp_ns = 0
         self.written_stamp_ns = -1
         self.metrics_count = 0
@@ -180,17 +184,19 @@ class MetricsNode(Node):
     def _on_string(self, data: bytes) -> int | None:
         msg = deserialize_message(data, SwitchingString)
         stamp = ns_from_time(msg.header.stamp)
-        jump = int(round(self._values['max_stamp_jump'] * 1e9))
+        self._string_guard.max_ahead_ns = int(round(self._values['max_stamp_jump'] * 1e9))
         if len(msg.modes) != self.num_robots:
             self.get_logger().warn(
                 f'ignored a switching string of {len(msg.modes)} bits (num_robots = '
                 f'{self.num_robots})', throttle_duration_sec=5.0)
-        elif self.written_stamp_ns >= 0 and stamp > self.written_stamp_ns + jump:
+        elif not self._string_guard.admits(stamp, self.newest_string_ns):
             self.get_logger().warn(
                 f'ignored a switching string stamped {stamp} ns, more than max_stamp_jump '
-                f'after the last step {self.written_stamp_ns} ns', throttle_duration_sec=5.0)
+                f'after the last decision {self.newest_string_ns} ns (a second one '
+                'near it is taken)', throttle_duration_sec=5.0)
             return None
         elif stamp > self.written_stamp_ns:
+            self.newest_string_ns = max(stamp, self.newest_string_ns or 0)
             if self.bag is not None and self._strategy is None:
                 # The run's strategy is the controller's, as its first decision says.
                 self.bag.update_run_info({'strategy': msg.strategy})

@@ -27,10 +27,16 @@ A set closed on time-out or supersession lists the robots that did not deliver a
 ``stale``; they get mode 0 and are left out of the decision until they deliver again.
 A pose whose stamp runs backwards for its robot is rejected; a pose repeating the stamp of
 the set just decided is a duplicate (the simulator resends a step nobody answered). A pose
-stamped more than ``max_ahead_ns`` after the last decided (or the open) set is rejected as
-from the future, so one bad clock cannot stall everyone; and a set that closes with
-fewer than two robots is not a decided step: it does not move the reference, and its
-robots' stamps are forgotten.
+stamped more than ``max_ahead_ns`` after the newest set (the open one, else the last
+decided) is rejected as from the future, so one bad clock cannot stall everyone; and a set
+that closes with fewer than two robots is not a decided step: it does not move the
+reference, and its robots' stamps are forgotten.
+
+A rejection never freezes the join (:class:`StampGuard`): once a second robot's pose
+confirms a rejected one (stamped within ``max_ahead_ns`` of it), the swarm's time has
+really moved on (a recorder that missed a stretch of steps, a restarted simulator) and
+that pose is accepted; it supersedes the open set and becomes the reference. A single
+robot with a bad clock never confirms itself.
 
 Live, a robot declared absent is not waited for until it delivers again (``skip_absent``),
 so one silent robot does not delay every step. Offline (a bag, poses offered in stamp
@@ -54,6 +60,36 @@ class Offer(enum.Enum):
     LATE = 'late'
     BACKWARDS = 'backwards'
     FUTURE = 'future'
+
+
+@dataclass
+class StampGuard:
+    """Rejects a stamp that jumps more than `max_ahead_ns` past its stream's reference.
+
+    The caller gives the reference (the newest stamp of the same stream it accepted, in
+    the same clock). A rejected stamp is remembered; a later stamp within `max_ahead_ns`
+    of a remembered one confirms the jump and is admitted, so rejections never freeze a
+    stream whose time really moved on. With `distinct_sources`, only a stamp of another
+    source (another robot) confirms: one source with a bad clock stays rejected.
+    """
+
+    max_ahead_ns: int
+    distinct_sources: bool = False
+    _rejected: dict[int, int] = field(default_factory=dict, init=False)
+
+    def admits(self, stamp_ns: int, reference: int | None, source: int = 0) -> bool:
+        """Return whether `stamp_ns` of `source` may be taken, given the `reference` stamp."""
+        limit = None if reference is None else reference + self.max_ahead_ns
+        if limit is None or stamp_ns <= limit:
+            return True
+        # Forget what the reference has caught up with, and (distinct) this source's own.
+        self._rejected = {s: t for s, t in self._rejected.items() if t > limit
+                          and not (self.distinct_sources and s == source)}
+        if any(abs(stamp_ns - t) <= self.max_ahead_ns for t in self._rejected.values()):
+            self._rejected.clear()
+            return True
+        self._rejected[source] = stamp_ns
+        return False
 
 
 @dataclass(frozen=True)
@@ -81,11 +117,13 @@ class PoseCollector:
     _open_since: float = field(default=0.0, init=False)
     _rows: dict[int, np.ndarray] = field(default_factory=dict, init=False)
     last_closed: int | None = field(default=None, init=False)
+    _guard: StampGuard = field(init=False)
 
     def __post_init__(self) -> None:
         """Start expecting a pose from every robot."""
         self._latest = np.full(self.num_robots, -1, dtype=np.int64)
         self._absent = np.zeros(self.num_robots, dtype=bool)
+        self._guard = StampGuard(self.max_ahead_ns, distinct_sources=True)
 
     @property
     def absent(self) -> list[int]:
@@ -95,8 +133,8 @@ class PoseCollector:
     def offer(self, index: int, stamp_ns: int, row: np.ndarray,
               now: float) -> tuple[Offer, list[PoseSet]]:
         """Offer robot `index`'s pose; return its fate and the sets it closed."""
-        reference = self.last_closed if self.last_closed is not None else self._open_stamp
-        if reference is not None and stamp_ns > reference + self.max_ahead_ns:
+        known = [s for s in (self.last_closed, self._open_stamp) if s is not None]
+        if not self._guard.admits(stamp_ns, max(known) if known else None, index):
             return Offer.FUTURE, []
         if stamp_ns < self._latest[index]:
             return Offer.BACKWARDS, []

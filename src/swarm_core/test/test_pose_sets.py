@@ -17,7 +17,7 @@
 from __future__ import annotations
 
 import numpy as np
-from swarm_core.pose_sets import Offer, PoseCollector
+from swarm_core.pose_sets import Offer, PoseCollector, StampGuard
 
 
 def row(i: float) -> np.ndarray:
@@ -115,3 +115,43 @@ def test_a_lone_robot_set_is_forgotten_not_decided():
         fate, closed = c.offer(i, 100, row(i), 1.1)
         assert fate is Offer.ACCEPTED
     assert closed[0].stamp_ns == 100 and closed[0].present.tolist() == [0, 1, 2]
+
+
+def test_a_rejection_never_freezes_the_join_when_the_swarm_moved_on():
+    c = PoseCollector(3, timeout=10.0, max_ahead_ns=10_000)
+    for i in range(3):
+        c.offer(i, 100, row(i), 0.0)
+    # Every robot is now far ahead (the reader missed a stretch): the first pose is
+    # rejected, the second robot's confirms it, and the join goes on from there.
+    assert c.offer(0, 1_000_000, row(0), 0.1)[0] is Offer.FUTURE
+    assert c.offer(1, 1_000_000, row(1), 0.1)[0] is Offer.ACCEPTED
+    assert c.offer(2, 1_000_000, row(2), 0.1)[0] is Offer.ACCEPTED
+    for i in range(3):
+        fate, closed = c.offer(i, 1_000_100, row(i), 0.2)
+        assert fate is Offer.ACCEPTED
+    assert [s.stamp_ns for s in closed] == [1_000_100]
+    assert closed[0].present.tolist() == [0, 1, 2] and c.last_closed == 1_000_100
+
+
+def test_one_bad_clock_never_confirms_itself():
+    c = PoseCollector(3, timeout=10.0, max_ahead_ns=10_000)
+    for stamp in (100, 200, 300):
+        for i in (0, 1, 2):
+            fate, _closed = c.offer(i, stamp, row(i), 0.0)
+            assert fate is Offer.ACCEPTED
+        # Robot 0's second clock runs far ahead, steadily: always rejected.
+        assert c.offer(0, 10**9 + stamp, row(0), 0.0)[0] is Offer.FUTURE
+    assert c.last_closed == 300
+
+
+def test_stamp_guard_of_one_stream():
+    guard = StampGuard(10)
+    assert guard.admits(5, None) and guard.admits(110, 100)
+    assert not guard.admits(500, 100)          # one jump is rejected ...
+    assert guard.admits(120, 110)              # ... and does not block the stream,
+    assert not guard.admits(900, 120)
+    assert guard.admits(905, 120)              # but a second stamp near it confirms it.
+    other = StampGuard(10, distinct_sources=True)
+    assert not other.admits(500, 100, source=0)
+    assert not other.admits(505, 100, source=0)
+    assert other.admits(503, 100, source=1)
