@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections import Counter
 import json
 from pathlib import Path
+import time
 
 import numpy as np
 import pytest
@@ -115,6 +116,7 @@ def test_realtime_mode_steps_on_the_wall_clock_and_is_recorded(tmp_path):
 
     ctx = Context()
     rclpy.init(context=ctx)
+    wall_start = time.time_ns()
     try:
         metrics = MetricsNode(context=ctx, parameter_overrides=overrides(
             bag_dir=str(tmp_path), run_name='rt'))
@@ -138,7 +140,11 @@ def test_realtime_mode_steps_on_the_wall_clock_and_is_recorded(tmp_path):
     steps = int(round(1.0 / 0.033))
     assert sim.k == steps
     assert run.poses.shape[0] == steps + 1
-    assert np.all(np.diff(run.pose_stamps_ns) == 33_000_000)
+    # Live poses carry ROS time (here wall time), one period apart, as real localisation
+    # would stamp them.
+    assert wall_start <= run.pose_stamps_ns[0] <= run.pose_stamps_ns[-1] <= time.time_ns()
+    gaps = np.diff(run.pose_stamps_ns)
+    assert np.all(gaps > 0) and abs(np.median(gaps) - 33_000_000) < 3_000_000
     assert controller.decisions >= steps // 2 and len(run.metrics) >= steps // 2
     # The robots moved under the controller's bits.
     assert not np.array_equal(run.poses[0], run.poses[-1])

@@ -86,6 +86,7 @@ class MetricsNode(Node):
         self.newest_string_ns: int | None = None
         self.last_stamp_ns = 0
         self.written_stamp_ns = -1
+        self.first_stamp_ns: int | None = None
         self.metrics_count = 0
         self.last_metrics: SwarmMetrics | None = None
         self.done = False
@@ -270,7 +271,11 @@ class MetricsNode(Node):
         self.written_stamp_ns = stamp_ns
         stop = self._values['stop_after']
         period_ns = int(round(self.params.T * 1e9))
-        if stop > 0 and stamp_ns >= int(round(stop / self.params.T)) * period_ns:
+        if self.first_stamp_ns is None:
+            self.first_stamp_ns = stamp_ns
+        # stop_after counts from the run's first step: 0 in lockstep, ROS time when live.
+        if stop > 0 and stamp_ns - self.first_stamp_ns >= \
+                int(round(stop / self.params.T)) * period_ns:
             self.done = True
 
     def close(self) -> None:

@@ -18,7 +18,8 @@ Publishes every robot's pose on ``/<prefix>_<i>/pose`` and applies the latest bi
 ``/<prefix>_<i>/mode`` (a robot that never received one rotates in place, mode 0).
 
 Timing modes:
-- ``realtime``: a wall-clock timer steps the swarm every T seconds (live use).
+- ``realtime``: a wall-clock timer steps the swarm every T seconds (live use); poses are
+  stamped with the node's ROS time and no /clock is published.
 - ``lockstep``: step k is published with its ``/clock`` time k*T; the simulator
   advances only when it holds a bit, computed from step k, for every robot. Runs are
   deterministic and as fast as the CPU allows.
@@ -156,8 +157,14 @@ class SimulatorNode(Node):
             self._advance()
 
     def _publish_step(self) -> None:
-        t_ns = self.k * self.period_ns
-        self._clock_pub.publish(ClockMsg(clock=time_from_ns(t_ns)))
+        if self.lockstep:
+            # Simulated time k T, on /clock for every node with use_sim_time.
+            t_ns = self.k * self.period_ns
+            self._clock_pub.publish(ClockMsg(clock=time_from_ns(t_ns)))
+        else:
+            # Live: the node's ROS time (wall time, or /clock with use_sim_time), as real
+            # localisation, TF and rosbag2 stamp theirs.
+            t_ns = self.get_clock().now().nanoseconds
         for pub, msg in zip(self._pose_pubs, pose_messages(self.poses, t_ns)):
             pub.publish(msg)
         self._last_publish = time.monotonic()

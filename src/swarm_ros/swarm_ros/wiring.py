@@ -129,8 +129,9 @@ METRICS_SPECS = {
     'record': Spec(True, 'Record the run to a bag', read_only=True),
     'bag_dir': Spec('bags', 'Folder of the bags [path]', read_only=True),
     'run_name': Spec('', 'Name of the bag folder; empty: run_<date>_<time>', read_only=True),
-    'stop_after': Spec(0.0, 'Close the bag and exit once metrics of this stamp are written '
-                       '[s]; 0 = run until stopped', 0.0, 1e7),
+    'stop_after': Spec(0.0, 'Close the bag and exit once the metrics of the step this long '
+                       "after the run's first are written [s]; 0 = run until stopped",
+                       0.0, 1e7),
 }
 
 #: Largest replay speed factor.
