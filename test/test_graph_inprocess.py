@@ -24,7 +24,7 @@ import time
 import numpy as np
 import pytest
 from swarm_bringup.lockstep import run_graph
-from swarm_clf_controller.bag_io import read_run
+from swarm_clf_controller.bag_io import iter_raw_messages, make_typestore, read_run
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmParams
@@ -74,6 +74,47 @@ def test_bag_holds_exactly_what_was_published(paper_run):
     info = json.loads(meta['rosbag2_bagfile_information']['custom_data']['swarm_clf.run'])
     assert (info['seed'], info['strategy'], info['timing']) == (7, 'clf_ca', 'lockstep')
     assert info['parameters'] == SwarmParams().to_dict()
+
+
+QOS_KEYS = ['history', 'depth', 'reliability', 'durability', 'deadline', 'lifespan',
+            'liveliness', 'liveliness_lease_duration', 'avoid_ros_namespace_conventions']
+
+
+def test_the_bag_is_one_rosbag2_takes_as_its_own(paper_run):
+    # rosbag2's metadata format version 9: the keys, the distro, and real offered QoS
+    # profiles, so that a rosbag2 replay latches /swarm/simulator_info.
+    result, run = paper_run
+    meta = yaml.safe_load((Path(result.bag_path) / 'metadata.yaml').read_text())
+    info = meta['rosbag2_bagfile_information']
+    assert info['version'] == 9 and info['storage_identifier'] == 'mcap'
+    assert info['ros_distro'] == 'jazzy'
+    for key in ('duration', 'starting_time', 'message_count', 'topics_with_message_count',
+                'compression_format', 'compression_mode', 'relative_file_paths', 'files',
+                'custom_data'):
+        assert key in info, key
+    qos = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
+           for t in info['topics_with_message_count']}
+    for name, profiles in qos.items():
+        if name == '/swarm/run_info':
+            continue  # written by the recorder itself, offered by no publisher
+        assert isinstance(profiles, list) and list(profiles[0]) == QOS_KEYS, name
+    assert qos['/swarm/simulator_info'][0]['durability'] == 'transient_local'
+    assert qos['/robot_0/pose'][0]['reliability'] == 'reliable'
+    assert qos['/robot_0/pose'][0]['history'] == 'keep_all'
+
+
+def test_every_bag_starts_with_a_complete_run_record(paper_run):
+    result, run = paper_run
+    messages, _ = iter_raw_messages(result.bag_path)
+    first = messages[0]
+    assert first.topic == '/swarm/run_info'
+    record = json.loads(make_typestore().deserialize_cdr(first.data, first.msgtype).data)
+    for key in ('num_robots', 'parameters', 'seed', 'duration', 'timing', 'arena',
+                'strategy', 'log_time'):
+        assert key in record, key
+    assert record['seed'] == 7 and record['timing'] == 'lockstep'
+    assert record['log_time'] == 'header_stamp'
+    assert not run.warnings
 
 
 def test_graph_reproduces_the_core_trajectory_bit_for_bit(paper_run):
@@ -145,6 +186,13 @@ def test_realtime_mode_steps_on_the_wall_clock_and_is_recorded(tmp_path):
     assert wall_start <= run.pose_stamps_ns[0] <= run.pose_stamps_ns[-1] <= time.time_ns()
     gaps = np.diff(run.pose_stamps_ns)
     assert np.all(gaps > 0) and abs(np.median(gaps) - 33_000_000) < 3_000_000
+    # ... and are logged at receive time, as rosbag2 logs: a bag of this wall-clock second.
+    meta = yaml.safe_load((Path(bag) / 'metadata.yaml').read_text())
+    info = meta['rosbag2_bagfile_information']
+    assert wall_start <= info['starting_time']['nanoseconds_since_epoch'] <= time.time_ns()
+    assert info['duration']['nanoseconds'] < 10 * 10**9
+    assert run.run_info['log_time'] == 'receive_time'
+    assert run.run_info['timing'] == 'realtime' and run.run_info['seed'] == 4
     assert controller.decisions >= steps // 2 and len(run.metrics) >= steps // 2
     # The robots moved under the controller's bits.
     assert not np.array_equal(run.poses[0], run.poses[-1])

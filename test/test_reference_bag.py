@@ -196,3 +196,31 @@ def test_swarm_analyze_reports_a_cut_bag_without_a_traceback(cut_bag, tmp_path, 
     summary = json.loads((out_dir / 'summary.json').read_text())
     assert summary['runs'][0]['complete'] is False
     assert summary['groups'][0]['incomplete_runs'] == 1
+
+
+def test_a_replayed_simulator_info_reaches_a_late_subscriber():
+    # Transient local, as the simulator offers it: a node that joins after the replay
+    # published /swarm/simulator_info still gets it (rosbag2 replays it latched too, from
+    # the offered QoS in metadata.yaml).
+    from std_msgs.msg import String
+    from swarm_ros.qos import INFO_QOS
+    ctx = Context()
+    rclpy.init(context=ctx)
+    try:
+        replay = ReplayNode(context=ctx, parameter_overrides=[
+            Parameter('bag', value=str(BAG)),
+            Parameter('topics', Parameter.Type.STRING_ARRAY, [topics.SIMULATOR_INFO_TOPIC])])
+        executor = make_executor(ctx)
+        executor.add_node(replay)
+        assert _spin_until(executor, lambda: replay.finished.done(), 10.0)
+        late = Node('late_listener', context=ctx)
+        got = []
+        late.create_subscription(String, topics.SIMULATOR_INFO_TOPIC,
+                                 lambda m: got.append(json.loads(m.data)), INFO_QOS)
+        executor.add_node(late)
+        assert _spin_until(executor, lambda: bool(got), 10.0)
+        assert got[0]['seed'] == 1 and got[0]['num_robots'] == 6
+        late.destroy_node()
+        replay.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)

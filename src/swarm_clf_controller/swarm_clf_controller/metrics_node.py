@@ -24,9 +24,13 @@ again here). Poses are joined into sets of one stamp by the same
 
 It records every pose, mode bit, switching string, metrics message and the simulator's
 description to a rosbag2 bag in MCAP storage under ``<bag_dir>/<run_name>/``, taking raw
-CDR from raw subscriptions. Each message is stored at its header stamp (messages without
+CDR from raw subscriptions. In lockstep each message is stored at its header stamp (one without
 a header: at the newest stamp seen), so a lockstep bag's timing is exactly the simulated
-time. SIGINT or SIGTERM close the bag cleanly (with its metadata.yaml).
+time, while a live (realtime) bag logs at receive time, as rosbag2 does; the run
+description says which (``log_time``). The run record, the bag's first message, waits
+for the simulator's description and the controller's first decision (at most HOLD_S),
+so every bag's record is complete. SIGINT or SIGTERM close the bag cleanly (with its
+metadata.yaml).
 """
 
 from __future__ import annotations
@@ -52,7 +56,7 @@ from swarm_ros import topics
 from swarm_ros.cdr import decode_pose, pose_row
 from swarm_ros.messages import ns_from_time, time_from_ns
 from swarm_ros.node_main import run_node
-from swarm_ros.qos import DATA_QOS, INFO_QOS
+from swarm_ros.qos import DATA_QOS, INFO_QOS, rosbag2_offered_qos
 from swarm_ros.ros_params import declare, install_guard
 from swarm_ros.wiring import node_specs, robot_params
 
@@ -60,6 +64,9 @@ NODE_NAME = 'metrics_node'
 
 #: Pose sets, and decisions, that wait for their counterpart, at most (seconds of steps).
 MAX_PENDING = 256
+
+#: Wall time the recorder holds messages back, at most, until the run record is complete.
+HOLD_S = 2.0
 
 
 class MetricsNode(Node):
@@ -79,6 +86,11 @@ class MetricsNode(Node):
             n, v['pose_timeout'], max_ahead_ns=int(round(v['max_stamp_jump'] * 1e9)))
         self._sets: dict[int, PoseSet] = {}
         self._strategy: str | None = None
+        self._timing: str | None = None
+        #: 'header_stamp' or 'receive_time' once the run record is complete, else None.
+        self.log_time: str | None = None
+        self._held: list[tuple[str, int | None, int, bytes]] = []
+        self._hold_since = 0.0
         self._strings: dict[int, tuple[SwitchingString, float]] = {}
         # Decisions are guarded against the newest decision, not against the metrics
         # written: the recorder may lag the controller by many steps of simulated time.
@@ -97,7 +109,8 @@ class MetricsNode(Node):
             name = v['run_name'] or time.strftime('run_%Y%m%d_%H%M%S')
             self.bag_path = os.path.join(v['bag_dir'], name)
             self.bag = BagWriter(self.bag_path, run_info=self.run_info())
-            self.bag.add_topic(topics.METRICS_TOPIC, topics.METRICS_TYPE)
+            self.bag.add_topic(topics.METRICS_TOPIC, topics.METRICS_TYPE,
+                               offered_qos_profiles=rosbag2_offered_qos(DATA_QOS))
         self._subs = []
         for i in range(n):
             self._raw(topics.pose_topic(i, prefix), topics.POSE_TYPE, self._on_pose(i))
@@ -132,7 +145,7 @@ class MetricsNode(Node):
         seen. Whatever arrives is recorded, even if it cannot be decoded.
         """
         if self.bag is not None:
-            self.bag.add_topic(topic, msgtype)
+            self.bag.add_topic(topic, msgtype, offered_qos_profiles=rosbag2_offered_qos(qos))
         msg_class = {topics.POSE_TYPE: PoseStamped, topics.MODE_TYPE: Bool,
                      topics.SIMULATOR_INFO_TYPE: String,
                      topics.SWITCHING_STRING_TYPE: SwitchingString}[msgtype]
@@ -145,15 +158,43 @@ class MetricsNode(Node):
                 except Exception as exc:  # noqa: BLE001 - a foreign payload must not kill us
                     self.get_logger().warn(f'undecodable message on {topic}: {exc!r}',
                                            throttle_duration_sec=2.0)
-            if stamp is None:
-                stamp = self.last_stamp_ns
-            else:
-                stamp = max(0, stamp)
-                self.last_stamp_ns = max(self.last_stamp_ns, stamp)
             if self.bag is not None:
-                self.bag.write(topic, stamp, bytes(data))
+                self._record(topic, stamp, self.get_clock().now().nanoseconds, bytes(data))
 
         self._subs.append(self.create_subscription(msg_class, topic, callback, qos, raw=True))
+
+    def _record(self, topic: str, stamp: int | None, received_ns: int, data: bytes) -> None:
+        """Write a message at its log time, or hold it until the run record is complete.
+
+        The run record (/swarm/run_info, the bag's first message) waits for the
+        simulator's description and the controller's first decision, at most HOLD_S of
+        wall time. Then every message is logged at its header stamp in lockstep (a
+        deterministic bag in simulated time; one without a header at the newest stamp
+        seen) and at its receive time otherwise, as rosbag2 logs.
+        """
+        if self.log_time is None:
+            if not self._held:
+                self._hold_since = time.monotonic()
+            self._held.append((topic, stamp, received_ns, data))
+            return
+        if self.log_time == 'receive_time':
+            t_ns = max(0, received_ns)
+        elif stamp is None:
+            t_ns = self.last_stamp_ns
+        else:
+            t_ns = max(0, stamp)
+            self.last_stamp_ns = max(self.last_stamp_ns, t_ns)
+        self.bag.write(topic, t_ns, data)
+
+    def _release(self) -> None:
+        """Complete the run record, then write what was held."""
+        if self.bag is None or self.log_time is not None:
+            return
+        self.log_time = 'header_stamp' if self._timing == 'lockstep' else 'receive_time'
+        self.bag.update_run_info({'log_time': self.log_time})
+        held, self._held = self._held, []
+        for entry in held:
+            self._record(*entry)
 
     def _on_pose(self, index: int):
         def handler(data: bytes) -> int:
@@ -178,9 +219,12 @@ class MetricsNode(Node):
     def _on_info(self, data: bytes) -> None:
         """Add the simulator's seed, duration and timing to the bag's metadata."""
         info = json.loads(deserialize_message(data, String).data)
-        if self.bag is not None and isinstance(info, dict):
+        if self.bag is not None and isinstance(info, dict) and self.log_time is None:
             keep = ('seed', 'duration', 'timing', 'arena', 'explicit_initial_poses')
             self.bag.update_run_info({k: info[k] for k in keep if k in info})
+            self._timing = info.get('timing')
+            if self._strategy is not None:
+                self._release()
 
     def _on_string(self, data: bytes) -> int | None:
         msg = deserialize_message(data, SwitchingString)
@@ -202,6 +246,8 @@ class MetricsNode(Node):
                 # The run's strategy is the controller's, as its first decision says.
                 self.bag.update_run_info({'strategy': msg.strategy})
             self._strategy = msg.strategy
+            if self._timing is not None:
+                self._release()
             self._strings[stamp] = (msg, time.monotonic())
             self._try_publish(stamp)
         return stamp
@@ -227,6 +273,8 @@ class MetricsNode(Node):
         Also bounds what waits: at most MAX_PENDING pose sets and decisions each (a run
         without a controller never gets a decision for its poses).
         """
+        if self._held and time.monotonic() - self._hold_since > HOLD_S:
+            self._release()  # no simulator (real robots) or no controller: go on without
         pose_set = self.collector.poll(time.monotonic())
         if pose_set is not None:
             self._take([pose_set])
@@ -265,7 +313,8 @@ class MetricsNode(Node):
         data = serialize_message(msg)
         self._metrics_pub.publish(data)
         if self.bag is not None:
-            self.bag.write(topics.METRICS_TOPIC, stamp_ns, data)
+            self._record(topics.METRICS_TOPIC, stamp_ns, self.get_clock().now().nanoseconds,
+                         data)
         self.metrics_count += 1
         self.last_metrics = msg
         self.written_stamp_ns = stamp_ns
@@ -281,6 +330,7 @@ class MetricsNode(Node):
     def close(self) -> None:
         """Close the bag (idempotent): writes the summary and metadata.yaml."""
         if self.bag is not None:
+            self._release()
             self.bag.close()
             self.get_logger().info(
                 f'bag closed: {self.bag_path} ({self.metrics_count} metrics messages)')

@@ -45,3 +45,26 @@ INFO_QOS = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
+
+
+def rosbag2_offered_qos(profile: QoSProfile) -> str:
+    """Return `profile` as rosbag2 (Jazzy, metadata version 9) records offered QoS.
+
+    A YAML list with one mapping of history, depth, reliability, durability, deadline,
+    lifespan, liveliness, liveliness_lease_duration and avoid_ros_namespace_conventions;
+    policies as their lowercase names (rclpy's ``short_key``), durations as {sec, nsec}.
+    """
+    def duration(value) -> str:
+        sec, nsec = divmod(int(value.nanoseconds), 1_000_000_000)
+        return f'{{sec: {sec}, nsec: {nsec}}}'
+
+    return (f'- history: {profile.history.short_key}\n'
+            f'  depth: {int(profile.depth)}\n'
+            f'  reliability: {profile.reliability.short_key}\n'
+            f'  durability: {profile.durability.short_key}\n'
+            f'  deadline: {duration(profile.deadline)}\n'
+            f'  lifespan: {duration(profile.lifespan)}\n'
+            f'  liveliness: {profile.liveliness.short_key}\n'
+            f'  liveliness_lease_duration: {duration(profile.liveliness_lease_duration)}\n'
+            f'  avoid_ros_namespace_conventions: '
+            f'{"true" if profile.avoid_ros_namespace_conventions else "false"}')
