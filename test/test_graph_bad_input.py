@@ -301,3 +301,40 @@ def test_a_change_of_law_with_a_pair_below_d_min_says_what_keeps_it_apart(contex
     assert 'below d_min' not in out.out + out.err
     controller.destroy_node()
     harness.node.destroy_node()
+
+
+def test_the_recorder_ignores_the_simulator_info_of_another_graph(context, tmp_path):
+    import json as json_module
+    from std_msgs.msg import String
+    from swarm_clf_controller.bag_io import read_run
+    from swarm_ros.messages import time_from_ns
+    from swarm_ros.qos import INFO_QOS
+    metrics = make(MetricsNode, context, bag_dir=str(tmp_path), run_name='mixed')
+    harness = Harness(context)
+    info = harness.node.create_publisher(String, '/swarm/simulator_info', INFO_QOS)
+    strings = harness.node.create_publisher(SwitchingString, '/swarm/switching_string',
+                                            DATA_QOS)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(metrics)
+    executor.add_node(harness.node)
+    assert spin_until(executor, lambda: info.get_subscription_count() >= 1
+                      and strings.get_subscription_count() >= 1)
+    # This graph's simulator talks, then another graph's (9 robots) on the same domain.
+    info.publish(String(data=json_module.dumps({'num_robots': N, 'seed': 5,
+                                                'timing': 'lockstep'})))
+    spin_until(executor, lambda: False, timeout=0.3)
+    info.publish(String(data=json_module.dumps({'num_robots': 9, 'seed': 77,
+                                                'timing': 'realtime'})))
+    spin_until(executor, lambda: False, timeout=0.3)
+    for k in range(3):
+        harness.publish(k)
+        msg = SwitchingString(strategy='clf_ca', modes=[False] * N, g=[0.0] * N)
+        msg.header.stamp = time_from_ns(k * PERIOD_NS)
+        strings.publish(msg)
+    assert spin_until(executor, lambda: metrics.metrics_count == 3)
+    metrics.close()
+    metrics.destroy_node()
+    harness.node.destroy_node()
+    run = read_run(tmp_path / 'mixed')
+    assert run.run_info['seed'] == 5 and run.run_info['num_robots'] == N
+    assert run.run_info['timing'] == 'lockstep' and run.run_info['log_time'] == 'header_stamp'

@@ -87,6 +87,7 @@ class MetricsNode(Node):
         self._sets: dict[int, PoseSet] = {}
         self._strategy: str | None = None
         self._timing: str | None = None
+        self._foreign_info = False
         #: 'header_stamp' or 'receive_time' once the run record is complete, else None.
         self.log_time: str | None = None
         self._held: list[tuple[str, int | None, int, bytes]] = []
@@ -217,9 +218,23 @@ class MetricsNode(Node):
                 self._try_publish(pose_set.stamp_ns)
 
     def _on_info(self, data: bytes) -> None:
-        """Add the simulator's seed, duration and timing to the bag's metadata."""
+        """Add the simulator's seed, duration and timing to the bag's metadata.
+
+        A description of another graph (other N or robot prefix) is ignored, with one
+        warning.
+        """
         info = json.loads(deserialize_message(data, String).data)
-        if self.bag is not None and isinstance(info, dict) and self.log_time is None:
+        prefix = self._values['robot_prefix']
+        if not isinstance(info, dict) or info.get('num_robots') != self.num_robots \
+                or info.get('robot_prefix', topics.DEFAULT_PREFIX) != prefix:
+            if not self._foreign_info:
+                self._foreign_info = True
+                self.get_logger().warn(
+                    'ignored a /swarm/simulator_info of another graph (num_robots '
+                    f'{info.get("num_robots") if isinstance(info, dict) else "?"}, this '
+                    f'graph has {self.num_robots})')
+            return
+        if self.bag is not None and self.log_time is None:
             keep = ('seed', 'duration', 'timing', 'arena', 'explicit_initial_poses')
             self.bag.update_run_info({k: info[k] for k in keep if k in info})
             self._timing = info.get('timing')
