@@ -160,7 +160,6 @@ def realtime_run(n: int, transport: str, seconds: float, bag_dir: Path) -> dict:
                          transport=transport, bag_dir=str(bag_dir), run_name=f'rt_{n}',
                          arena=arena_for(n))
     values = node_parameters(config)
-    values['metrics_node']['stop_after'] = 0.0
     probe = Probe(n, transport)
     started = time.monotonic()
     procs = [subprocess.Popen(node_command(node, values[node]), stdout=subprocess.DEVNULL,

@@ -19,8 +19,11 @@ Starts metrics_node, controller_node, markers_node and simulator_node as a user 
 their installed executables with the parameter file share/swarm_ros/config/swarm.yaml,
 and the run's values from `swarm_ros.wiring.node_parameters` as ``-p`` arguments. Waits
 for the simulated duration, closes the bag (with /swarm/markers in it), and prints its
-analysis, with the figures and an animation of the run in ``<bag>_analysis/``. Run
-through `make demo` (which builds first).
+analysis, with the figures and an animation of the run in ``<bag>_analysis/``. The
+simulator starts once the controller and the recorder are matched by name; the recorder
+exits once its bag holds every step of the run (status 1 if it missed any). If the graph
+does not finish within a wall time scaled with the run, every node is stopped and says
+what it waited for. Run through `make demo` (which builds first).
 """
 
 from __future__ import annotations
@@ -37,10 +40,15 @@ import time
 from swarm_core.initial import arena_for
 from swarm_core.strategies import STRATEGIES
 from swarm_ros.topics import TRANSPORTS
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters
+from swarm_ros.wiring import GraphConfig, node_command, node_parameters, run_timeout
 
-#: Start order: the recorder and the controller listen before the simulator talks.
+#: Start order: the recorder and the controller listen before the simulator talks (the
+#: simulator also waits for both by name before step 0).
 NODES = ('metrics_node', 'controller_node', 'markers_node', 'simulator_node')
+
+#: The nodes whose end is the run's end: the plant after its last step, the recorder once
+#: its bag holds it.
+FINISHERS = ('simulator_node', 'metrics_node')
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -56,9 +64,49 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help='per_robot topics (default), batched frames, or both')
     parser.add_argument('--run-name', default='demo', help='bag folder name (default demo)')
     parser.add_argument('--bag-dir', default='bags', help='folder of bags (default bags)')
-    parser.add_argument('--timeout', type=float, default=600.0,
-                        help='wall seconds before giving up (default 600)')
+    parser.add_argument('--timeout', type=float, default=None,
+                        help='wall seconds before giving up (default: scaled with the '
+                        'duration and N, swarm_ros.wiring.run_timeout)')
     return parser.parse_args(argv)
+
+
+def stop(procs: dict[str, subprocess.Popen]) -> None:
+    """SIGINT every node still running (each says where it stood), then wait for it."""
+    for proc in procs.values():
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+    for exe, proc in procs.items():
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            print(f'{exe} did not stop within 15 s of SIGINT: killed', file=sys.stderr)
+            proc.kill()
+            proc.wait()
+
+
+def run_graph(procs: dict[str, subprocess.Popen], timeout: float) -> int:
+    """Wait until the plant and the recorder finish; return 0, or 1 naming what failed."""
+    start = time.monotonic()
+    while True:
+        for exe, proc in procs.items():
+            code = proc.poll()
+            if code is not None and (code != 0 or exe not in FINISHERS):
+                if exe in FINISHERS and code == 1:
+                    print(f'{exe} finished with status 1 (see its last lines above)',
+                          file=sys.stderr)
+                else:
+                    print(f'{exe} exited with status {code} before the run ended',
+                          file=sys.stderr)
+                return 1
+        if all(procs[exe].poll() == 0 for exe in FINISHERS):
+            return 0
+        if time.monotonic() - start > timeout:
+            waiting = [exe for exe in FINISHERS if procs[exe].poll() is None]
+            print(f'the graph did not finish within {timeout:.0f} s: {", ".join(waiting)} '
+                  'still running; stopping every node (each says what it waited for)',
+                  file=sys.stderr, flush=True)
+            return 1
+        time.sleep(0.1)
 
 
 def main(argv=None) -> int:
@@ -71,32 +119,21 @@ def main(argv=None) -> int:
         num_robots=args.num_robots, strategy=args.strategy, seed=args.seed,
         duration=args.duration, bag_dir=args.bag_dir, run_name=args.run_name,
         transport=args.transport, arena=arena_for(args.num_robots)))
-    procs = {}
+    timeout = args.timeout or run_timeout(args.duration, args.num_robots)
+    procs: dict[str, subprocess.Popen] = {}
     start = time.monotonic()
     try:
         for exe in NODES:
             cmd = node_command(exe, values[exe])
             print('$ ' + ' '.join(cmd), flush=True)
             procs[exe] = subprocess.Popen(cmd)
-        for exe in ('simulator_node', 'metrics_node'):
-            remaining = args.timeout - (time.monotonic() - start)
-            code = procs[exe].wait(timeout=max(1.0, remaining))
-            if code != 0:
-                print(f'{exe} exited with code {code}', file=sys.stderr)
-                return 1
-    except subprocess.TimeoutExpired:
-        print(f'the graph did not finish within {args.timeout} s', file=sys.stderr)
-        return 1
+        code = run_graph(procs, timeout)
     finally:
-        for proc in procs.values():
-            if proc.poll() is None:
-                proc.send_signal(signal.SIGINT)
-        for proc in procs.values():
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+        stop(procs)
     wall = time.monotonic() - start
+    if code != 0:
+        print(f'\ngraph failed after {wall:.1f} s wall; bag (if any): {bag}', file=sys.stderr)
+        return code
     print(f'\ngraph finished: {args.duration} s simulated in {wall:.1f} s wall '
           f'({args.duration / wall:.1f} x real time); bag: {bag}\n', flush=True)
     from swarm_clf_controller.analyze_cli import main as analyze

@@ -346,7 +346,8 @@ def test_swarm_launch_starts_the_graph_with_the_run_arguments():
     fed = {n.executable: {p.name: p.value for p in n.params if p.name} for n in launch.nodes}
     for node in fed.values():
         assert node['num_robots'] == '$(var num_robots)'
-    assert fed['simulator_node']['duration'] == fed['metrics_node']['stop_after']
+    # The recorder takes the run's extent from the plant, never a duration of its own.
+    assert 'duration' in fed['simulator_node'] and 'duration' not in fed['metrics_node']
     # The default timing is lockstep, so the pose timeout is the lockstep one.
     assert launch.args['timing_mode'].default == 'lockstep'
     assert float(launch.args['pose_timeout'].default) == wiring.LOCKSTEP_POSE_TIMEOUT
@@ -459,7 +460,6 @@ def test_a_launch_value_overrides_the_parameter_file(tmp_path):
     assert got['controller_node']['num_robots'] == 9
     assert got['controller_node']['strategy'] == 'sa'
     assert got['simulator_node']['duration'] == 12.0
-    assert got['metrics_node']['stop_after'] == 12.0
     assert {got[node]['(namespace)'] for node in got} == {'/lab1'}
 
 

@@ -135,7 +135,9 @@ def test_node_parameters_gives_each_node_only_what_it_declares():
     assert values['controller_node']['target_x'] == 1.0
     assert values['controller_node']['pose_timeout'] == wiring.LOCKSTEP_POSE_TIMEOUT
     assert values['simulator_node']['seed'] == 3
-    assert values['metrics_node']['stop_after'] == 2.0
+    # The recorder takes the run's extent from the plant, never a duration of its own.
+    assert values['simulator_node']['duration'] == 2.0
+    assert 'duration' not in values['metrics_node']
     assert 'strategy' not in values['metrics_node']
 
 

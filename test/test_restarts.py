@@ -103,7 +103,6 @@ def test_any_one_node_restarted_and_the_graph_resumes(tmp_path, timing, transpor
     config = GraphConfig(seed=SEED, duration=0.0, timing_mode=timing, bag_dir=str(tmp_path),
                          run_name='r', transport=transport)
     values = node_parameters(config)
-    values['metrics_node']['stop_after'] = 0.0
     commands = {node: node_command(node, values[node]) for node in values}
     procs = {node: subprocess.Popen(commands[node]) for node in
              ('metrics_node', 'controller_node', 'simulator_node')}

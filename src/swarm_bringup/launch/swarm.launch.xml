@@ -40,7 +40,6 @@
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
     <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
-    <param name="stop_after" type="float" value="$(var duration)"/>
     <param name="run_name" type="str" value="$(var run_name)"/>
     <param name="bag_dir" type="str" value="$(var bag_dir)"/>
   </node>

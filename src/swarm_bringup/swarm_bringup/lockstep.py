@@ -36,7 +36,7 @@ from swarm_clf_controller.metrics_node import MetricsNode
 from swarm_kinematic_sim.simulator_node import SimulatorNode
 from swarm_ros.executors import make_executor
 from swarm_ros.plant import PlantNode
-from swarm_ros.wiring import GraphConfig, node_parameters
+from swarm_ros.wiring import GraphConfig, node_parameters, run_timeout
 
 
 @dataclass(frozen=True)
@@ -78,7 +78,7 @@ def plant_class(plant: str) -> type[PlantNode]:
 
 
 def run_graph(config: GraphConfig, *, progress: Callable[[int, int], None] | None = None,
-              wall_timeout: float = 600.0, domain_id: int | None = None,
+              wall_timeout: float | None = None, domain_id: int | None = None,
               log_level: str = 'info') -> GraphRun:
     """Run the plant, controller and metrics nodes in lockstep for `config.duration`.
 
@@ -86,7 +86,8 @@ def run_graph(config: GraphConfig, *, progress: Callable[[int, int], None] | Non
         config: The run; its lockstep timing is forced and, in one process where
             discovery is immediate, no start delay is needed.
         progress: Called as progress(step, total_steps) once per step.
-        wall_timeout: Give up (RuntimeError) after this many wall seconds.
+        wall_timeout: Give up (RuntimeError, naming what each node waits for) after this
+            many wall seconds (default: scaled with the run, `run_timeout`).
         domain_id: ROS domain of this run (default: ROS_DOMAIN_ID); parallel runs on one
             machine need one each, or their topics would mix.
         log_level: ROS log level of the three nodes (e.g. 'warn' for batch runs).
@@ -125,6 +126,8 @@ def run_graph(config: GraphConfig, *, progress: Callable[[int, int], None] | Non
             executor.add_node(node)
         total = sim.final_step
         last = -1
+        if wall_timeout is None:
+            wall_timeout = run_timeout(config.duration, config.num_robots)
         while not (sim.done and metrics.done):
             executor.spin_once(timeout_sec=0.05)
             if progress is not None and sim.k != last:
@@ -132,8 +135,9 @@ def run_graph(config: GraphConfig, *, progress: Callable[[int, int], None] | Non
                 progress(sim.k, total)
             if time.perf_counter() - start > wall_timeout:
                 raise RuntimeError(
-                    f'lockstep run {config.run_name} stalled at step {sim.k} of {total} '
-                    f'after {wall_timeout} s')
+                    f'lockstep run {config.run_name} did not finish within {wall_timeout:.0f} '
+                    f's: simulator {sim.waiting_for()}; controller at decision '
+                    f'{controller.decisions}; recorder {metrics.waiting_for()}')
         final = metrics.last_metrics
         bag_path = metrics.bag_path
         metrics.close()

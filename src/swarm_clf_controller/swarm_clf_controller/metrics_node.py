@@ -34,6 +34,14 @@ or SIGTERM close the bag cleanly (with its metadata.yaml). Topics are recorded u
 their fully qualified names (in a namespace: ``/lab1/robot_0/pose``), as rosbag2 records
 them, and the run record holds the namespace.
 
+The recorder knows the run's extent from the plant: /swarm/simulator_info says the last
+step K (and, in realtime, the stamp of step 0). Every topic that carries one message per
+step (poses, bits, switching strings, metrics) is tallied; the recorder closes the bag
+and exits once it holds step K of every one of them, or ``end_timeout`` after the end
+was due. metadata.yaml then says, under ``completeness``, which steps of which topic it
+missed, and the node exits with status 1 if it missed any (``exit_at_end``; without a
+plant's extent, e.g. on real robots, it records until stopped).
+
 One bag holds one run. A new run (a restarted simulator: its poses go back in time
 together, or its /swarm/simulator_info has a new run id) closes the bag and opens the
 next one; a bag is never overwritten, so the next free name of ``<run_name>``,
@@ -55,6 +63,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Bool, String
 from swarm_clf_controller.bag_io import BagWriter
 from swarm_core.clocked import clocked_poses, LatestPoses, SentBits
+from swarm_core.completeness import completeness, RunExtent, StepTally
 from swarm_core.geometry import poses_from_fields
 from swarm_core.metrics import compute_metrics
 from swarm_core.packing import delta_star
@@ -99,6 +108,10 @@ class MetricsNode(Node):
         #: Runs begun after the first (a restarted simulator), each in a bag of its own.
         self.runs = 0
         self.metrics_count = 0
+        #: Exit status: 1 when the bag misses steps of its run.
+        self.exit_code = 0
+        #: Topics with one message per step: True where the message carries its stamp.
+        self._per_step: dict[str, bool] = {}
         self.last_metrics: SwarmMetrics | None = None
         self._recorded: list[tuple[str, str, object]] = []
         self._early: dict[int, tuple[SwitchingString, float]] = {}
@@ -125,15 +138,23 @@ class MetricsNode(Node):
             for i in range(n):
                 self._raw(topics.pose_topic(i, prefix), v['pose_type'],
                           _pose_stamp if topics.batched(transport) else self._on_pose(i),
-                          qos)
-                self._raw(topics.mode_topic(i, prefix), topics.MODE_TYPE, None)
+                          qos, per_step=True)
+                self._raw(topics.mode_topic(i, prefix), topics.MODE_TYPE, None,
+                          per_step=True)
         self._raw(topics.MARKERS_TOPIC, topics.MARKERS_TYPE, _markers_stamp)
         if topics.batched(transport):
-            self._raw(topics.POSES_TOPIC, topics.POSES_TYPE, self._on_pose_frame)
+            self._raw(topics.POSES_TOPIC, topics.POSES_TYPE, self._on_pose_frame,
+                      per_step=True)
             self._raw(topics.MODES_TOPIC, topics.MODES_TYPE,
-                      lambda data: decode_mode_frame(data)[0])
+                      lambda data: decode_mode_frame(data)[0], per_step=True)
         self._raw(topics.SWITCHING_STRING_TOPIC, topics.SWITCHING_STRING_TYPE,
-                  self._on_string)
+                  self._on_string, per_step=True)
+        self._per_step[self._metrics_name] = True
+        if self.clocked:
+            # Decisions on a clock of their own: not one per plant step.
+            for topic in (self._metrics_name,
+                          self.resolve_topic_name(topics.SWITCHING_STRING_TOPIC)):
+                self._per_step.pop(topic, None)
         self._raw(topics.SIMULATOR_INFO_TOPIC, topics.SIMULATOR_INFO_TYPE, self._on_info,
                   INFO_QOS)
         self._timer = self.create_timer(min(0.05, v['pose_timeout'] / 2), self._expire,
@@ -159,7 +180,13 @@ class MetricsNode(Node):
         self.newest_string_ns: int | None = None
         self.last_stamp_ns = 0
         self.written_stamp_ns = -1
-        self.first_stamp_ns: int | None = None
+        self.bag_metrics = 0
+        #: The plant's run (from its description), or None while none came.
+        self.extent: RunExtent | None = None
+        self._tallies: dict[str, StepTally] = {}
+        self._end_due: float | None = None
+        #: The completeness record of the bag, once its run ended.
+        self.completeness: dict | None = None
         self.done = False
 
     def _open_bag(self, path: str) -> None:
@@ -180,7 +207,7 @@ class MetricsNode(Node):
         """Close the run's bag and begin the next run, in a bag of its own."""
         recording = self.bag is not None
         old = self.bag_path
-        self.close()
+        self.close(ended='a new run began')
         self.runs += 1
         self._reset_run()
         # Decisions that arrived stamped before the last run's newest step belong here.
@@ -204,7 +231,8 @@ class MetricsNode(Node):
     def _apply(self, candidate: dict) -> None:
         self.params = robot_params(candidate)
 
-    def _raw(self, topic: str, msgtype: str, handler, qos=DATA_QOS) -> None:
+    def _raw(self, topic: str, msgtype: str, handler, qos=DATA_QOS, *,
+             per_step: bool = False) -> None:
         """Subscribe raw to `topic`, record every message, then hand it to `handler`.
 
         `handler(data)` decodes what it needs and returns the message's stamp [ns] (or
@@ -223,6 +251,9 @@ class MetricsNode(Node):
                      topics.SIMULATOR_INFO_TYPE: String,
                      topics.SWITCHING_STRING_TYPE: SwitchingString}[msgtype]
 
+        if per_step:
+            self._per_step[name] = handler is not None
+
         def callback(data: bytes) -> None:
             stamp = None
             if handler is not None:
@@ -231,6 +262,8 @@ class MetricsNode(Node):
                 except Exception as exc:  # noqa: BLE001 - a foreign payload must not kill us
                     self.get_logger().warn(f'undecodable message on {topic}: {exc!r}',
                                            throttle_duration_sec=2.0)
+            if per_step and (stamp is not None or handler is None):
+                self._tally(name, stamp)
             if self.bag is not None:
                 self._record(name, stamp, self.get_clock().now().nanoseconds, bytes(data))
 
@@ -356,6 +389,87 @@ class MetricsNode(Node):
             self._timing = info.get('timing')
             if self._strategy is not None:
                 self._release()
+        self._take_extent(info)
+
+    def _take_extent(self, info: dict) -> None:
+        """Keep the run's extent as the plant describes it (steps 0 to final_step)."""
+        try:
+            period = int(info['period_ns'])
+            final = info.get('final_step')
+            published = info.get('published')
+            first = info.get('first_stamp_ns')
+            self.extent = RunExtent(
+                period_ns=period, final_step=None if final is None else int(final),
+                first_stamp_ns=None if first is None else int(first),
+                lockstep=info.get('timing') == 'lockstep',
+                published=None if published is None else int(published))
+        except (KeyError, TypeError, ValueError):
+            return  # a plant that does not describe its extent: record until stopped
+
+    def _tally(self, topic: str, stamp_ns: int | None) -> None:
+        """Count one message of a per-step topic (at its stamp, if it has one)."""
+        tally = self._tallies.get(topic)
+        if tally is None:
+            tally = self._tallies[topic] = StepTally(int(round(self.params.T * 1e9)))
+        if stamp_ns is None:
+            tally.add_unstamped()
+        else:
+            tally.add(stamp_ns)
+
+    def _check_end(self) -> None:
+        """Close the bag and finish once the run's last step is in, or end_timeout after."""
+        extent = self.extent
+        if (self.done or not self._values['exit_at_end'] or extent is None
+                or extent.final_step is None):
+            return
+        expected = extent.expected_steps
+        tallies = [self._tallies.get(topic) for topic in self._per_step]
+        if all(t is not None and t.count >= expected for t in tallies):
+            self._finish('complete')
+            return
+        now = time.monotonic()
+        if self._end_due is None and self._end_is_due(extent, tallies):
+            self._end_due = now
+        if self._end_due is not None and now - self._end_due > self._values['end_timeout']:
+            self._finish('complete')
+
+    def _end_is_due(self, extent: RunExtent, tallies: list) -> bool:
+        """Return whether the run's last step should be in by now."""
+        if extent.published is not None:
+            return True  # the plant said it finished
+        first = extent.first_stamp_ns
+        if first is None:
+            return False
+        last_ns = first + extent.final_step * extent.period_ns
+        if any(t is not None and t.stamped and t.last_ns is not None
+               and 2 * (t.last_ns - last_ns) >= -extent.period_ns for t in tallies):
+            return True
+        return not extent.lockstep and \
+            self.get_clock().now().nanoseconds >= last_ns + extent.period_ns
+
+    def waiting_for(self) -> str:
+        """Return, in words, which steps of which topics the recorder still waits for."""
+        extent = self.extent
+        if extent is None or extent.final_step is None:
+            return 'recording (no end of the run known: no simulator_info with final_step)'
+        expected = extent.expected_steps
+        short = [(topic, self._tallies[topic].count if topic in self._tallies else 0)
+                 for topic in self._per_step]
+        short = [(t, c) for t, c in short if c < expected]
+        if not short:
+            return f'holding all {expected} steps'
+        text = ', '.join(f'{t} (has {c})' for t, c in short[:4])
+        return (f'waiting for steps up to {extent.final_step} of {len(short)} topics: {text}'
+                + (' ...' if len(short) > 4 else ''))
+
+    def _finish(self, ended: str) -> None:
+        self.close(ended=ended)
+        self.done = True
+
+    def _completeness(self, ended: str) -> dict:
+        tallies = {topic: self._tallies.get(topic) or StepTally(int(round(
+            self.params.T * 1e9)), stamped=stamped) for topic, stamped in self._per_step.items()}
+        return completeness(self.extent, tallies, ended=ended)
 
     def _on_string(self, data: bytes) -> int | None:
         msg = deserialize_message(data, SwitchingString)
@@ -428,6 +542,9 @@ class MetricsNode(Node):
         """
         if self._held and time.monotonic() - self._hold_since > HOLD_S:
             self._release()  # no simulator (real robots) or no controller: go on without
+        self._check_end()
+        if self.done:
+            return
         pose_set = self.collector.poll(time.monotonic())
         if pose_set is not None:
             self._take([pose_set])
@@ -469,26 +586,53 @@ class MetricsNode(Node):
         if self.bag is not None:
             self._record(self._metrics_name, stamp_ns, self.get_clock().now().nanoseconds,
                          data)
+            self.bag_metrics += 1
+        if self._metrics_name in self._per_step:
+            self._tally(self._metrics_name, stamp_ns)
         self.metrics_count += 1
         self.last_metrics = msg
         self.written_stamp_ns = stamp_ns
-        stop = self._values['stop_after']
-        period_ns = int(round(self.params.T * 1e9))
-        if self.first_stamp_ns is None:
-            self.first_stamp_ns = stamp_ns
-        # stop_after counts from the run's first step: 0 in lockstep, ROS time when live.
-        if stop > 0 and stamp_ns - self.first_stamp_ns >= \
-                int(round(stop / self.params.T)) * period_ns:
-            self.done = True
 
-    def close(self) -> None:
-        """Close the bag (idempotent): writes the summary and metadata.yaml."""
+    def close(self, ended: str = 'stopped') -> None:
+        """Close the run (idempotent): the bag's completeness, summary and metadata.yaml.
+
+        Args:
+            ended: Why the run's recording ends: 'complete' (its last step is due; the
+                missed steps, if any, decide), 'stopped' (a signal) or 'a new run began'.
+
+        """
+        if self.completeness is not None:
+            return
+        record = self._completeness(ended)
+        self.completeness = record
+        if record['missed']:
+            self.get_logger().error(
+                f'{self.bag_path or "the run"} misses steps ({record["ended"]}): '
+                + _missed_text(record))
+            if record['ended'] == 'missed steps':
+                self.exit_code = 1
+        elif record['ended'] == 'complete':
+            self.get_logger().info(
+                f'every topic holds all {record["expected_steps"]} steps of the run')
         if self.bag is not None:
             self._release()
+            self.bag.update_run_info({'completeness': record})
             self.bag.close()
             self.get_logger().info(
-                f'bag closed: {self.bag_path} ({self.metrics_count} metrics messages)')
+                f'bag closed: {self.bag_path} ({self.bag_metrics} metrics messages)')
             self.bag = None
+
+
+def _missed_text(record: dict, most: int = 4) -> str:
+    """Return which steps of which topics a completeness record misses, in one line."""
+    parts = []
+    for topic, miss in list(record['missed'].items())[:most]:
+        steps = ', '.join(f'{a}' if a == b else f'{a}-{b}' for a, b in miss['steps'][:3])
+        parts.append(f'{topic} {miss["recorded"]} of {miss["expected"]}'
+                     + (f' (steps {steps}{" ..." if len(miss["steps"]) > 3 else ""}'
+                        f'{", estimated" if miss["estimated"] else ""})' if steps else ''))
+    more = len(record['missed']) - most
+    return '; '.join(parts) + (f'; and {more} more topics' if more > 0 else '')
 
 
 def _markers_stamp(data: bytes) -> int | None:

@@ -9,7 +9,7 @@ std_msgs/Header header
 uint32 num_robots
 
 # Strategy of the controller's decision at this step (from its SwitchingString):
-# "clf", "clf_ca", "clf_track" or "sa".
+# "clf", "clf_ca", "clf_track", "clf_predictive" or "sa".
 string strategy
 
 # Cluster ratio kappa = N_c / N, eq. 26; robots closer than 4 r are adjacent

@@ -4,7 +4,8 @@
 # stamp: sample time of the poses the decision was computed from. frame_id: unused.
 std_msgs/Header header
 
-# Strategy that made this decision: "clf", "clf_ca", "clf_track" or "sa".
+# Strategy that made this decision: "clf", "clf_ca", "clf_track", "clf_predictive" or
+# "sa".
 string strategy
 
 # sigma_i for robot i = 0 .. N-1: false = mode 0 (rotate in place),

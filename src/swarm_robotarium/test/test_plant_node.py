@@ -101,7 +101,7 @@ def run_plant(choose: Callable, *, n: int = N, timeout: float = 60.0, **values):
     """Run robotarium_plant against a stand-in; return (plant node, stand-in)."""
     context = Context()
     rclpy.init(context=context)
-    values = {'num_robots': n, 'integrator': 'euler', 'min_subscribers': 1,
+    values = {'num_robots': n, 'integrator': 'euler', 'wait_for': [],
               'start_delay': 0.0, **values}
     try:
         stand_in = StandIn(context, n, choose)

@@ -15,9 +15,11 @@
     arena_height: 2.0   # [m]
     timing_mode: lockstep  # lockstep | realtime
     duration: 40.0      # simulated seconds, then the node exits [s]; 0 = forever
-    min_subscribers: 2  # controller and recorder on every pose topic before step 0
+    wait_for: [controller_node, metrics_node]  # lockstep: matched by name before step 0
+    start_timeout: 60.0  # lockstep: then name the missing nodes and exit 1 [s]; 0 = forever
     start_delay: 0.25   # after discovery matched, before step 0 [s]
     resend_period: 0.5  # [s]
+    bit_deadline: 1     # realtime: no bit within this many periods -> mode 0 [periods]
 
 # The Robotarium's simulator (rps) as the plant, in simulator_node's place; give every
 # node integrator:=euler, as rps integrates.
@@ -27,16 +29,18 @@
     initial_poses: []   # [x0, y0, theta0, x1, ...] [m, m, rad]; empty: random poses from seed
     timing_mode: lockstep  # lockstep | realtime
     duration: 40.0      # simulated seconds, then the node exits [s]; 0 = forever
-    min_subscribers: 2  # controller and recorder on every pose topic before step 0
+    wait_for: [controller_node, metrics_node]  # lockstep: matched by name before step 0
+    start_timeout: 60.0  # lockstep: then name the missing nodes and exit 1 [s]; 0 = forever
     start_delay: 0.25   # after discovery matched, before step 0 [s]
     resend_period: 0.5  # [s]
+    bit_deadline: 1     # realtime: no bit within this many periods -> mode 0 [periods]
     arena_margin: 0.055  # random initial poses this far inside the arena [-1.6, 1.6] x [-1, 1] [m]
     barrier_certificate: none  # none | unicycle | unicycle_with_boundary (rps)
     safety_radius: 0.12  # barrier certificate [m]; rps refuses less
 
 /**/controller_node:
   ros__parameters:
-    strategy: clf_ca    # clf | clf_ca | clf_track | sa
+    strategy: clf_ca    # clf | clf_ca | clf_track | clf_predictive | sa
     target_x: 0.0       # clf_track target [m]
     target_y: 0.0
     shield: true        # collision shield for clf_ca and clf_track; false: the paper's law
@@ -68,7 +72,8 @@
     record: true
     bag_dir: bags
     run_name: ''        # empty: run_<date>_<time>
-    stop_after: 0.0     # [s]; 0 = until SIGINT/SIGTERM
+    exit_at_end: true   # close the bag and exit when the plant's run is over
+    end_timeout: 5.0    # wait this long for the rest of the last step [s]
     pose_type: geometry_msgs/msg/PoseStamped  # or nav_msgs/msg/Odometry
     pose_qos: reliable  # reliable | sensor (best effort)
     decide_on: stamps   # as the controller's

@@ -25,12 +25,22 @@ that tells this run from a restart or another graph), and
 
 - ``lockstep``: step k is published with ``/clock`` = k T, and the plant advances only
   when it holds, for every robot, the bit the controller computed from step k (the
-  stamped switching string, or the frame's stamp, says which step the bits answer); it
-  starts once the graph is matched (after ``start_delay``) and publishes an unanswered
-  step again after ``resend_period``. Runs are deterministic and as fast as the CPU
-  allows;
+  stamped switching string, or the frame's stamp, says which step the bits answer). It
+  starts once every node of ``wait_for`` (the controller and the recorder) is matched by
+  name on every topic of the protocol (poses and bits), then ``start_delay``; a node that
+  has not come within ``start_timeout`` is named and the plant exits with status 1. An
+  unanswered step is published again after ``resend_period``. Runs are deterministic and
+  as fast as the CPU allows;
 - ``realtime``: a wall-clock timer advances every T; poses carry the node's ROS time (wall
-  time, or /clock with use_sim_time), as real localisation stamps its own.
+  time, or /clock with use_sim_time), as real localisation stamps its own. A robot whose
+  bit has not come within ``bit_deadline`` periods of the step's poses holds mode 0 over
+  the step, as a real robot's watchdog stops it: the shield is exact only for bits that
+  arrive within their period.
+
+The run's extent is part of its description: ``final_step`` (K; the run has steps 0 to
+K), ``period_ns``, ``first_stamp_ns`` (0 in lockstep; in realtime once step 0 is out) and,
+at the end, ``finished`` and ``published`` (the steps published), so a recorder knows
+what a complete bag holds and never counts from the first message it happened to see.
 
 A subclass gives the physics: `advance` (hold the modes for one period, return the new
 poses), `random_initial_poses`, what it adds to the run's description (`extra_info`) and,
@@ -47,6 +57,7 @@ import uuid
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import String
@@ -61,6 +72,12 @@ from swarm_ros.transport import ModeInput, PoseOutput
 from swarm_ros.wiring import robot_params
 
 __all__ = ['PlantNode']
+
+#: Realtime: recent steps whose stamps a bit frame may answer.
+STEP_STAMPS_KEPT = 64
+
+#: Wall time the plant waits for its last description to be acknowledged [s].
+FINAL_INFO_ACK_S = 2.0
 
 
 class PlantNode(Node):
@@ -102,7 +119,15 @@ class PlantNode(Node):
         self.period_ns = int(round(self.params.T * 1e9))
         self.modes = np.zeros(n, dtype=bool)
         self._answered = np.zeros(n, dtype=bool)
+        #: Realtime: the step during which each robot's latest bit arrived (-1: none yet).
+        self._bit_step = np.full(n, -1, dtype=np.int64)
+        #: Realtime: steps over which robots fell back to mode 0 for want of a fresh bit.
+        self.fallbacks = 0
         self.done = False
+        #: Exit status of the node: 1 when a participant never came (see `start_timeout`).
+        self.exit_code = 0
+        self.first_stamp_ns: int | None = 0 if self.lockstep else None
+        self._created = time.monotonic()
         transport = v['transport']
         self._poses_out = PoseOutput(self, n, prefix, transport)
         self._modes_in = ModeInput(self, n, prefix, transport, self._on_bit, self._on_frame)
@@ -112,11 +137,16 @@ class PlantNode(Node):
             self._string_sub = self.create_subscription(
                 SwitchingString, topics.SWITCHING_STRING_TOPIC, self._string_callback,
                 DATA_QOS)
-        self._clock_pub = self.create_publisher(ClockMsg, topics.CLOCK_TOPIC, CLOCK_QOS)
+        # /clock only where there is simulated time to give (lockstep).
+        self._clock_pub = (self.create_publisher(ClockMsg, topics.CLOCK_TOPIC, CLOCK_QOS)
+                           if self.lockstep else None)
         self._info_pub = self.create_publisher(String, topics.SIMULATOR_INFO_TOPIC, INFO_QOS)
         self._last_publish = None
         self._ready_since = None
         self._timer = None
+        self._step_stamps: dict[int, int] = {}
+        self._wait_text = ''
+        self._wait_said = 0.0
 
     def start(self) -> None:
         """Describe the run and start its timing; call at the end of a subclass's init."""
@@ -159,7 +189,12 @@ class PlantNode(Node):
             'robot_prefix': v['robot_prefix'], 'duration': v['duration'],
             'explicit_initial_poses': bool(v['initial_poses']),
             'initial_poses': self.initial_poses.tolist(),
-            'parameters': self.params.to_dict(), **self.extra_info(),
+            'parameters': self.params.to_dict(),
+            # The run's extent, for a recorder to know what a complete bag holds.
+            'first_step': 0, 'final_step': self.final_step, 'period_ns': self.period_ns,
+            'first_stamp_ns': self.first_stamp_ns, 'finished': self.done,
+            'published': self.k + 1 if self.done else None,
+            **self.extra_info(),
         }
 
     def publish_info(self) -> None:
@@ -200,6 +235,7 @@ class PlantNode(Node):
     def _on_bit(self, index: int, bit: bool) -> None:
         self.modes[index] = bit
         self._answered[index] = True
+        self._bit_step[index] = self.k
         if self.lockstep:
             self._try_advance()
 
@@ -209,8 +245,11 @@ class PlantNode(Node):
             if stamp_ns != self.k * self.period_ns:
                 return
             self._string_bits = bits
+        elif stamp_ns not in self._step_stamps:
+            return  # realtime: a frame that answers none of the recent steps
         self.modes[:] = bits
         self._answered[:] = True
+        self._bit_step[:] = self._step_stamps.get(stamp_ns, self.k)
         if self.lockstep:
             self._try_advance()
 
@@ -235,8 +274,14 @@ class PlantNode(Node):
             # Live: the node's ROS time (wall time, or /clock with use_sim_time), as real
             # localisation, TF and rosbag2 stamp theirs.
             t_ns = self.get_clock().now().nanoseconds
+            self._step_stamps[t_ns] = self.k
+            while len(self._step_stamps) > STEP_STAMPS_KEPT:
+                del self._step_stamps[next(iter(self._step_stamps))]
         self._poses_out.publish(self.poses, t_ns)
         self._last_publish = time.monotonic()
+        if self.first_stamp_ns is None:
+            self.first_stamp_ns = t_ns
+            self.publish_info()  # the run's first stamp, for a recorder that joins late
         every = max(1, int(round(5.0 / self.params.T)))
         if self.k % every == 0:
             total = self.final_step
@@ -252,19 +297,45 @@ class PlantNode(Node):
             self.done = True
             self._timer.cancel()
             self.finish()
+            self.publish_info()  # finished, with the steps published
+            self._info_pub.wait_for_all_acked(Duration(seconds=FINAL_INFO_ACK_S))
             return
-        self.poses = self.advance(self.modes.copy())
+        modes = self.modes.copy()
+        if not self.lockstep and self._values['bit_deadline'] > 0:
+            modes &= self._fresh_bits()
+        self.poses = self.advance(modes)
         self.k += 1
         self._answered[:] = False
         self._string_bits = None
         self._publish_step()
 
+    def _fresh_bits(self) -> np.ndarray:
+        """Realtime: bool (N,), True for robots whose bit came within bit_deadline periods.
+
+        A bit is fresh for step k when it arrived after the poses of step
+        k - bit_deadline + 1 were published (a frame: when it answers one of those
+        steps). The others hold mode 0 over the step, as a robot's watchdog stops it.
+        """
+        window = int(self._values['bit_deadline'])
+        fresh = self._bit_step > self.k - window
+        if not fresh.all():
+            self.fallbacks += 1
+            late = np.flatnonzero(~fresh).tolist()
+            self.get_logger().warn(
+                f'step {self.k}: no bit within {window} period(s) for robots '
+                f'{late[:10]}{" ..." if len(late) > 10 else ""}: mode 0 over the step '
+                f'({self.fallbacks} steps so far)', throttle_duration_sec=5.0)
+        return fresh
+
     def _watchdog(self) -> None:
-        """Lockstep: start once subscribers are there; resend a step nobody answered."""
+        """Lockstep: start once every participant is matched; resend an unanswered step."""
         if self.done:
             return
         if self._last_publish is None:
-            if not self._graph_ready():
+            missing = self.missing_participants()
+            if missing:
+                self._ready_since = None
+                self._report_wait(missing)
                 return
             if self._ready_since is None:
                 self._ready_since = time.monotonic()
@@ -278,14 +349,83 @@ class PlantNode(Node):
                 throttle_duration_sec=5.0)
             self._publish_step()
 
-    def _graph_ready(self) -> bool:
-        """Lockstep start: the pose readers and the controller's writers are matched."""
-        needed = self._values['min_subscribers']
-        if not all(p.get_subscription_count() >= needed
-                   for p in self._poses_out.graph_publishers):
-            return False
-        if needed == 0:
-            return True
-        subs = self._modes_in.subscriptions + (
+    def missing_participants(self) -> list[str]:
+        """Return what lockstep still waits for before step 0 (empty: ready to start).
+
+        Each node of ``wait_for`` (by name, in this node's namespace) must read every pose
+        topic the graph reads and be on every bit topic (the controller writes them, the
+        recorder reads them), and each of this node's own endpoints must be matched with
+        every endpoint that discovery shows on its topic. A count of subscribers is not
+        enough: any other reader (markers_node, RViz) would satisfy it.
+        """
+        ns = self.get_namespace()
+        wanted = list(self._values['wait_for'])
+        missing: list[str] = []
+        own_subs = self._modes_in.subscriptions + (
             [self._string_sub] if self._string_sub is not None else [])
-        return all(sub.get_publisher_count() >= 1 for sub in subs)
+        topics_needed = ([(p, 'read') for p in self._poses_out.graph_publishers]
+                         + [(s, 'be on') for s in own_subs])
+        for endpoint, verb in topics_needed:
+            topic = endpoint.topic_name
+            readers = self.get_subscriptions_info_by_topic(topic)
+            writers = self.get_publishers_info_by_topic(topic)
+            on_topic = {(e.node_namespace, e.node_name) for e in readers + writers}
+            absent = [name for name in wanted if (ns, name) not in on_topic]
+            if absent:
+                missing.append(f'{", ".join(absent)} to {verb} {topic}')
+            if verb == 'read':
+                if endpoint.get_subscription_count() < len(readers):
+                    missing.append(f'discovery to match all {len(readers)} readers of {topic}')
+            else:
+                others = [e for e in writers if (e.node_namespace, e.node_name) != (
+                    ns, self.get_name())]
+                if not others:
+                    missing.append(f'a writer of {topic}')
+                elif endpoint.get_publisher_count() < len(others):
+                    missing.append(f'discovery to match all {len(others)} writers of {topic}')
+            if len(missing) >= 3:
+                break
+        return missing
+
+    def _report_wait(self, missing: list[str]) -> None:
+        """Say what the start waits for; give up after start_timeout, naming it."""
+        waited = time.monotonic() - self._created
+        timeout = self._values['start_timeout']
+        text = '; '.join(missing)
+        if timeout > 0 and waited > timeout:
+            self.get_logger().error(
+                f'no step 0 after {waited:.0f} s (start_timeout): still waiting for {text}')
+            self.exit_code = 1
+            self.done = True
+            return
+        # Said when what is missing changes, and every 5 s while it does not.
+        now = time.monotonic()
+        if text != self._wait_text or now - self._wait_said > 5.0:
+            self._wait_text, self._wait_said = text, now
+            self.get_logger().info(f'waiting before step 0 for {text}')
+
+    def close(self) -> None:
+        """Say where the run stood if it ends before its last step (SIGINT, a timeout)."""
+        if not (self.done and self.exit_code == 0):
+            self.get_logger().warn(f'stopped {self.waiting_for()}')
+
+    def waiting_for(self) -> str:
+        """Return, in words, where the run stands and what the plant waits for."""
+        if self.done:
+            return f'finished after step {self.k}'
+        if self._last_publish is None:
+            missing = self.missing_participants()
+            what = ('waiting before step 0 for ' + '; '.join(missing)) if missing else \
+                'about to publish step 0'
+        else:
+            what = f'at step {self.k}' + (f' of {self.final_step}' if self.final_step else '')
+            robots = np.flatnonzero(~self._answered).tolist()
+            if self.lockstep and robots:
+                where = [sub.topic_name for sub in self._modes_in.subscriptions]
+                if not self._modes_in.from_frame:
+                    where = [where[i] for i in robots[:5]]
+                what += f', waiting for the bits of robots {robots[:10]} on {", ".join(where)}'
+            elif self.lockstep and self._string_sub is not None:
+                what += (f', waiting for the switching string of step {self.k} on '
+                         f'{self._string_sub.topic_name}')
+        return what

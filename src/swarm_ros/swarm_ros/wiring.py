@@ -54,11 +54,15 @@ __all__ = [
     'GraphConfig', 'LOCKSTEP_POSE_TIMEOUT', 'MARKERS_SPECS', 'METRICS_SPECS',
     'MIN_SAFETY_RADIUS', 'NODES', 'PACKAGES', 'PLANTS', 'REPLAY_SPECS', 'ROBOTARIUM_SPECS',
     'ROBOT_SPECS', 'SIMULATOR_SPECS', 'TIMING_MODES', 'node_command', 'node_parameters',
-    'node_specs', 'parameter_file', 'robot_params', 'ros_arguments',
+    'node_specs', 'parameter_file', 'robot_params', 'ros_arguments', 'run_timeout',
+    'WAIT_FOR',
 ]
 
 #: Timing modes of the simulator.
 TIMING_MODES = ('lockstep', 'realtime')
+
+#: The nodes a lockstep plant waits for, by name, before step 0.
+WAIT_FOR = ('controller_node', 'metrics_node')
 
 #: pose_timeout of the controller and the metrics node in lockstep runs [s]: a pose set
 #: may wait long on a loaded machine, and it must, or a robot would get mode 0 and the
@@ -101,12 +105,20 @@ SIMULATOR_SPECS = {
                         choices=TIMING_MODES, read_only=True),
     'duration': Spec(40.0, 'Simulated time to run before the node exits [s]; 0 = forever',
                      0.0, 1e7),
-    'min_subscribers': Spec(2, 'Lockstep: subscribers each pose topic needs before step 0 '
-                            '(2: the controller and the metrics node)', 0, 100),
+    'wait_for': Spec(WAIT_FOR, 'Lockstep: the nodes (by name, in this namespace) that must '
+                     'be matched on every pose and bit topic before step 0: the controller '
+                     'and the recorder; empty: once the bits have a writer', read_only=True,
+                     array_type=ParameterType.PARAMETER_STRING_ARRAY),
+    'start_timeout': Spec(60.0, 'Lockstep: wall time to wait for the nodes of wait_for; then '
+                          'the plant names the missing ones and exits with status 1 [s]; '
+                          '0 = wait forever', 0.0, 1e6, read_only=True),
     'start_delay': Spec(0.25, 'Lockstep: wall time between the graph being matched and step 0, '
                         'so that the remote side of discovery settles too [s]', 0.0, 60.0),
     'resend_period': Spec(0.5, 'Lockstep: wall time after which an unanswered step is '
                           'published again [s]', 0.01, 60.0),
+    'bit_deadline': Spec(1, 'Realtime: a robot whose bit has not come within this many '
+                         "periods of its step's poses holds mode 0 over the step (a robot's "
+                         'watchdog) [periods]; 0 = keep the last bit', 0, 1000),
 }
 
 #: The plants of the graph (nodes that publish the poses and apply the bits).
@@ -122,8 +134,8 @@ MIN_SAFETY_RADIUS = 0.12
 #: robotarium_plant's own parameters; those of the protocol are the simulator's.
 ROBOTARIUM_SPECS = {
     **{name: SIMULATOR_SPECS[name] for name in (
-        'seed', 'initial_poses', 'timing_mode', 'duration', 'min_subscribers',
-        'start_delay', 'resend_period')},
+        'seed', 'initial_poses', 'timing_mode', 'duration', 'wait_for', 'start_timeout',
+        'start_delay', 'resend_period', 'bit_deadline')},
     'arena_margin': Spec(ROBOT_SPECS['r'].default, 'Random initial poses keep their centres '
                          'this far from the edges of the Robotarium arena [m]', 0.0, 0.9,
                          read_only=True),
@@ -170,7 +182,8 @@ _EXTRAPOLATE = Spec(True, 'decide_on clock: bring each pose to the decision time
 
 CONTROLLER_SPECS = {
     'strategy': Spec('clf_ca', 'Switching law: clf (eq. 8-13), clf_ca (collision avoidance, '
-                     'eq. 17-23), clf_track (clf_ca plus target tracking, eq. 24) or sa '
+                     'eq. 17-23), clf_track (clf_ca plus target tracking, eq. 24), '
+                     'clf_predictive (a descent on the exact next-sample V) or sa '
                      '(Gauci et al. baseline)', choices=STRATEGIES),
     'target_x': Spec(0.0, 'clf_track: x of the target point p_o [m]', -1e6, 1e6),
     'target_y': Spec(0.0, 'clf_track: y of the target point p_o [m]', -1e6, 1e6),
@@ -223,9 +236,12 @@ METRICS_SPECS = {
     'record': Spec(True, 'Record the run to a bag', read_only=True),
     'bag_dir': Spec('bags', 'Folder of the bags [path]', read_only=True),
     'run_name': Spec('', 'Name of the bag folder; empty: run_<date>_<time>', read_only=True),
-    'stop_after': Spec(0.0, 'Close the bag and exit once the metrics of the step this long '
-                       "after the run's first are written [s]; 0 = run until stopped",
-                       0.0, 1e7),
+    'exit_at_end': Spec(True, "Close the bag and exit once the plant's run is over: its last "
+                        'step (swarm/simulator_info says which) recorded, or end_timeout '
+                        'after it was due; false: record until stopped', read_only=True),
+    'end_timeout': Spec(5.0, "Wall time to wait for the rest of the run's last step once it "
+                        'is due, before closing the bag with what it has (named in its '
+                        'metadata) [s]', 0.0, 3600.0, read_only=True),
     'pose_type': _POSE_TYPE,
     'pose_qos': _POSE_QOS,
     'decide_on': Spec('stamps', "As the controller's decide_on: stamps (measure each "
@@ -427,6 +443,27 @@ class GraphConfig:
     links: LinkConfig | None = None
 
 
+#: Wall time every graph run gets on top of its steps: start-up, discovery, closing [s].
+RUN_START_ALLOWANCE_S = 90.0
+
+#: Wall seconds a lockstep step of N <= 50 robots may take, at most, on a loaded 2-core
+#: machine (it takes about 4 ms on an idle one in four processes).
+LOCKSTEP_STEP_ALLOWANCE_S = 0.1
+
+
+def run_timeout(duration: float, num_robots: int, timing_mode: str = 'lockstep') -> float:
+    """Return the wall time a runner gives one graph run before it stops it [s].
+
+    It scales with the run: the steps (duration / T at Table 1's T), times an allowance
+    per step that grows with N above 50 robots, plus the simulated duration itself in
+    realtime, plus RUN_START_ALLOWANCE_S.
+    """
+    steps = max(duration, 0.0) / SwarmParams().T
+    per_step = LOCKSTEP_STEP_ALLOWANCE_S * max(1.0, num_robots / 50.0)
+    realtime = duration if timing_mode == 'realtime' else 0.0
+    return RUN_START_ALLOWANCE_S + realtime + steps * per_step
+
+
 def node_parameters(config: GraphConfig) -> dict[str, dict[str, Any]]:
     """Return the parameter values of the plant, controller, metrics and markers nodes.
 
@@ -458,8 +495,7 @@ def node_parameters(config: GraphConfig) -> dict[str, dict[str, Any]]:
                           pose_noise=link.pose_noise, heading_noise=link.heading_noise,
                           compensate=bool(link.compensate), link_seed=link.seed)
     metrics = dict(robot, pose_timeout=pose_timeout, record=config.record,
-                   bag_dir=config.bag_dir, run_name=config.run_name,
-                   stop_after=config.duration)
+                   bag_dir=config.bag_dir, run_name=config.run_name)
     markers = dict(robot, pose_timeout=pose_timeout)
     if config.target is not None:
         markers.update(target_x=config.target[0], target_y=config.target[1])
