@@ -83,9 +83,9 @@ sweep: $(STAMPS)/build
 test: $(STAMPS)/build
 	$(ENV); for pkg in swarm_core swarm_ros swarm_kinematic_sim swarm_clf_controller swarm_robots \
 	  swarm_robotarium swarm_bringup; do \
-	  (cd src/$$pkg && $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q test) || exit $$?; \
+	  (cd src/$$pkg && $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q --durations=15 test) || exit $$?; \
 	done
-	$(ENV); $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q test
+	$(ENV); $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q --durations=15 test
 
 clean:
 	rm -rf build install log $(STAMPS) .ros .pytest_cache

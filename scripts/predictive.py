@@ -41,12 +41,14 @@ from pathlib import Path
 import platform
 import statistics
 import sys
+import tempfile
 import time
 
 import numpy as np
 from swarm_bringup.sweep import Cell, RECORDED, run_summaries, run_sweep
 from swarm_clf_controller.analysis import (RunSummary, summarize, write_runs_csv,
                                            write_summary_csv, write_summary_json)
+from swarm_clf_controller.stable_files import write_stable
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH, random_poses, random_poses_batch
 from swarm_core.laws import finish
@@ -99,12 +101,18 @@ def run_summary(values: dict) -> RunSummary:
 
 
 def write_summary(runs: list[RunSummary], out: Path) -> dict:
-    """Write summary.json, summary.csv and runs.csv of the runs to out; return the JSON."""
+    """Write summary.json, summary.csv and runs.csv of the runs to out; return the JSON.
+
+    A committed file whose values the new ones equal up to float rounding (another CPU
+    rounds in the 16th digit) is kept as it is: `stable_files.write_stable`.
+    """
     summary = summarize(runs)
     out.mkdir(parents=True, exist_ok=True)
-    write_summary_json(summary, out / 'summary.json')
-    write_summary_csv(summary, out / 'summary.csv')
-    write_runs_csv(summary, out / 'runs.csv')
+    with tempfile.TemporaryDirectory() as folder:
+        for name, write in (('summary.json', write_summary_json),
+                            ('summary.csv', write_summary_csv), ('runs.csv', write_runs_csv)):
+            text = write(summary, Path(folder) / name).read_bytes().decode('utf-8')
+            write_stable(out / name, text)
     return summary.as_dict()
 
 

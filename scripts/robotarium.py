@@ -44,6 +44,7 @@ import argparse
 from concurrent.futures import ProcessPoolExecutor
 import csv
 import dataclasses
+import io
 import json
 import math
 import multiprocessing
@@ -110,8 +111,7 @@ def _graph_test(job: dict) -> dict:
                          run_name=job['run_name'], plant='robotarium_plant',
                          barrier_certificate=job['barrier'], safety_radius=SAFETY_RADIUS,
                          bounds=bounds, bounds_margin=params.r if bounds else 0.0)
-    result = run_graph(config, domain_id=_DOMAIN[0] if _DOMAIN else None, log_level='warn',
-                       wall_timeout=900.0)
+    result = run_graph(config, domain_id=_DOMAIN[0] if _DOMAIN else None, log_level='warn')
     rps = result.plant_info['rps']
     out = {'bag': result.bag_path, 'steps': result.steps, 'wall': result.wall_time,
            'errors': rps['errors'], 'iterations': rps['iterations'],
@@ -217,8 +217,13 @@ def _submission_summary(name: str, path: str, seed: int, series, poses, params):
 
 def _write_row(out: Path, summaries, series, errors: list[dict], label: str,
                extra: dict) -> dict:
-    """Write one row's summary files (table2 schema plus rps's counts) and Fig. 6."""
+    """Write one row's summary files (table2 schema plus rps's counts) and Fig. 6.
+
+    A committed file whose values the new ones equal up to float rounding (another CPU
+    rounds in the 16th digit) is kept as it is: `stable_files.write_stable`.
+    """
     from swarm_clf_controller import analysis, figures
+    from swarm_clf_controller.stable_files import write_stable
     summary = analysis.summarize(summaries)
     out.mkdir(parents=True, exist_ok=True)
     document = summary.as_dict()
@@ -229,18 +234,19 @@ def _write_row(out: Path, summaries, series, errors: list[dict], label: str,
         group['rps_errors_total'] = {k: sum(e[k] for e in errors) for k in kinds}
         group['runs_with_rps_errors'] = sum(any(e.values()) for e in errors)
         group.update(extra)
-    (out / 'summary.json').write_text(json.dumps(document, indent=2, allow_nan=False) + '\n')
+    write_stable(out / 'summary.json', json.dumps(document, indent=2, allow_nan=False) + '\n')
     rows = [g.as_row() for g in summary.groups]
     fields = analysis.group_fields() + ['rps_boundary', 'rps_collision', 'rps_actuator',
                                         'runs_with_rps_errors']
-    with (out / 'summary.csv').open('w', newline='') as f:
+    with io.StringIO(newline='') as f:
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
         for row, group in zip(rows, document['groups']):
             row.update({f'rps_{k}': group['rps_errors_total'][k] for k in kinds},
                        runs_with_rps_errors=group['runs_with_rps_errors'])
             writer.writerow({k: _csv(row[k]) for k in fields})
-    with (out / 'runs.csv').open('w', newline='') as f:
+        write_stable(out / 'summary.csv', f.getvalue())
+    with io.StringIO(newline='') as f:
         fields = analysis.run_fields() + [f'rps_{k}' for k in kinds]
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
@@ -249,11 +255,15 @@ def _write_row(out: Path, summaries, series, errors: list[dict], label: str,
             row['warnings'] = len(run.warnings)
             row.update({f'rps_{k}': counts[k] for k in kinds})
             writer.writerow({k: _csv(row[k]) for k in fields})
+        write_stable(out / 'runs.csv', f.getvalue())
     chosen = min(CHOSEN, len(series)) - 1
     figures.plot_metrics_over_runs(
         series, out / 'fig6_metrics.png', chosen=chosen,
         title=f'Fig. 6: {label}, {len(series)} tests (black: test {chosen + 1})')
-    analysis.write_timeseries_csv(series[chosen], out / f'timeseries_test_{chosen + 1}.csv')
+    name = f'timeseries_test_{chosen + 1}.csv'
+    with tempfile.TemporaryDirectory() as folder:
+        text = analysis.write_timeseries_csv(series[chosen], Path(folder) / name).read_bytes()
+    write_stable(out / name, text.decode('utf-8'))
     return document['groups'][0]
 
 

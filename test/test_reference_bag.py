@@ -36,6 +36,8 @@ from swarm_clf_controller.analyze_cli import main as analyze
 from swarm_clf_controller.bag_io import read_run, run_info_value
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.replay_node import ReplayNode
+from swarm_core.laws import pair_potential
+from swarm_core.params import SwarmParams
 from swarm_interfaces.msg import SwitchingString
 from swarm_ros import topics
 from swarm_ros.executors import make_executor
@@ -104,6 +106,30 @@ def test_swarm_analyze_writes_summary_and_figures(tmp_path, capsys):
     assert summary['runs'][0]['metrics_mismatches'] == 0
 
 
+def g_tolerance(poses: np.ndarray) -> np.ndarray:
+    """Return the absolute tolerance of a recomputed g against the bag's, (K, N).
+
+    g_i = v_t sum_k phi'(d_ik) / d_ik (p_i - p_k) . e_i is a sum of N terms, and NumPy
+    picks its SIMD kernels (summation order, cos and sin) by CPU, so the committed g was
+    rounded differently from one computed here. The law bounds the rounding error of each
+    g_i by (N + 16) eps |v_t| size_i, size_i = sum_k |phi'(d_ik) / d_ik| (|dx_ik| + |dy_ik|)
+    (swarm_core.laws, the bound it also uses for ties): two computations, each within that
+    bound of the exact g_i, differ by at most twice it. On the reference run this is 1e-16
+    to 4e-14, against differences of at most 8.3e-16 between an AVX-512 and an AVX2 CPU.
+    """
+    params = SwarmParams()  # the controller's, as the test starts it
+    p = poses[..., :2]
+    dx = p[:, :, None, 0] - p[:, None, :, 0]
+    dy = p[:, :, None, 1] - p[:, None, :, 1]
+    d = np.hypot(dx, dy)
+    _, dphi = pair_potential(d, params)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        coef = np.where(d > 0.0, dphi / d, 0.0)
+    size = (np.abs(coef) * (np.abs(dx) + np.abs(dy))).sum(axis=-1)
+    n = poses.shape[1]
+    return 2.0 * (n + 16) * np.finfo(np.float64).eps * abs(params.v_t1) * size
+
+
 def _spin_until(executor, condition, timeout):
     deadline = time.monotonic() + timeout
     while not condition() and time.monotonic() < deadline:
@@ -145,9 +171,19 @@ def test_replayed_poses_give_a_fresh_controller_the_recorded_modes(run):
                            for s in strings])
         np.testing.assert_array_equal(stamps, run.switching.stamps_ns)
         assert all(len(s.stale) == 0 for s in strings)
+        # Bits exact; g, a float computed here against one computed on another machine,
+        # within its rounding bound (g_tolerance) plus 1e-12 relative.
         np.testing.assert_array_equal(np.array([s.modes for s in strings]),
                                       run.switching.modes)
-        np.testing.assert_array_equal(np.array([s.g for s in strings]), run.switching.g)
+        g = np.array([s.g for s in strings])
+        assert g.shape == run.switching.g.shape
+        assert np.array_equal(np.isnan(g), np.isnan(run.switching.g))
+        error = np.abs(g - run.switching.g)
+        allowed = g_tolerance(run.poses) + 1e-12 * np.abs(run.switching.g)
+        far = ~(error <= allowed) & ~np.isnan(g)
+        assert not far.any(), \
+            f'{far.sum()} of {g.size} g differ beyond their rounding bound, by up to ' \
+            f'{np.max(error[far]):.3g} (allowed there {np.min(allowed[far]):.3g})'
     finally:
         if executor is not None:
             executor.shutdown()

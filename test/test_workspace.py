@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 import os
 from pathlib import Path
+import re
 import subprocess
 import sys
 
@@ -85,6 +86,19 @@ def test_the_parameter_file_is_installed():
 
 def test_python_is_the_venv_or_a_ros_install():
     # The entry points must run with the interpreter that has rclpy.
-    import rclpy
-    assert Path(rclpy.__file__).exists()
     assert sys.version_info[:2] == (3, 11) or os.environ.get('ROS_DISTRO') == 'jazzy'
+
+
+def test_rclpy_is_jazzys_on_fast_dds():
+    # The rclpy that imports is the one of the ament prefix that registers it, and it is
+    # Jazzy's (rclpy 7.x; Humble's is 3.x, Kilted's 9.x), on the RMW the project is made
+    # and measured with.
+    import rclpy
+    from rclpy.utilities import get_rmw_implementation_identifier
+    prefix = Path(get_package_prefix('rclpy')).resolve()
+    assert Path(rclpy.__file__).resolve().is_relative_to(prefix), \
+        f'rclpy imports from {rclpy.__file__}, outside its ament prefix {prefix}'
+    xml = (prefix / 'share' / 'rclpy' / 'package.xml').read_text(encoding='utf-8')
+    version = re.search(r'<version>\s*([^<\s]+)\s*</version>', xml).group(1)
+    assert version.split('.')[0] == '7', f"rclpy {version} is not Jazzy's 7.x"
+    assert get_rmw_implementation_identifier() == 'rmw_fastrtps_cpp'

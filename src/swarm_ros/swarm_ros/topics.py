@@ -45,6 +45,8 @@ from __future__ import annotations
 
 import re
 
+from swarm_core.params import SwarmClfError
+
 DEFAULT_PREFIX = 'robot'
 SWITCHING_STRING_TOPIC = 'swarm/switching_string'
 METRICS_TOPIC = 'swarm/metrics'
@@ -116,6 +118,36 @@ def check_namespace(namespace: str) -> str:
         raise ValueError(f'namespace={namespace!r} is not a ROS namespace: use "/" or '
                          '"/name[/name...]", each name a letter then letters, digits or _')
     return namespace
+
+
+#: Longest run name: the recorder adds ``_<k>`` to a taken name and ``.mcap`` to the file,
+#: and a file name has at most 255 bytes (NAME_MAX).
+MAX_RUN_NAME = 200
+
+_RUN_NAME_RE = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]*')
+
+
+def check_run_name(name: str) -> str:
+    """Return `name` if it is a plain run name (one folder inside bag_dir), else raise.
+
+    A run name is one path component: no '/', so neither '../x' nor an absolute path
+    leaves bag_dir; not '.' or '..', no NUL, no leading '-' (an option to a tool) or '.'
+    (a hidden folder). Letters, digits, '_', '.' and '-' only, at most `MAX_RUN_NAME`.
+
+    >>> check_run_name('clf_ca_n6_seed1')
+    'clf_ca_n6_seed1'
+
+    Raises:
+        SwarmClfError: Naming run_name, the value and the rule.
+
+    """
+    if not (isinstance(name, str) and len(name) <= MAX_RUN_NAME
+            and _RUN_NAME_RE.fullmatch(name)):
+        raise SwarmClfError(
+            f'invalid run_name={name!r}: a run name is one plain folder name inside '
+            f'bag_dir: 1 to {MAX_RUN_NAME} letters, digits, "_", "." or "-", not starting '
+            'with "." or "-" (no "/", no "..")')
+    return name
 
 
 def qualify(name: str, namespace: str = '/') -> str:
