@@ -97,7 +97,7 @@ def lockstep_run(n: int, transport: str, duration: float, bag_dir: str) -> dict:
     result = lockstep.run_graph(
         GraphConfig(num_robots=n, duration=duration, transport=transport, bag_dir=bag_dir,
                     run_name=f'{transport}_{n}', seed=1, arena=arena_for(n)),
-        progress=progress, log_level='warn', wall_timeout=3600.0)
+        progress=progress, log_level='warn')
     wall = time.perf_counter() - tic
     (k0, t0), (k1, t1) = marks[0], marks[-1]
     shutil.rmtree(result.bag_path, ignore_errors=True)

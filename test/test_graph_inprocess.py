@@ -67,7 +67,8 @@ def test_bag_holds_exactly_what_was_published(paper_run):
         assert counts[f'/robot_{i}/mode'] == STEPS + 1
     assert counts['/swarm/switching_string'] == STEPS + 1
     assert counts['/swarm/metrics'] == STEPS + 1
-    assert counts['/swarm/simulator_info'] == 1
+    # The run's description at its start, and at its end (finished, steps published).
+    assert counts['/swarm/simulator_info'] == 2
     assert run.poses.shape == (STEPS + 1, N, 3)
     assert result.decisions == STEPS + 1
     # The bag's metadata.yaml alone says how to reproduce the run.

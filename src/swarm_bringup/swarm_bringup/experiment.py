@@ -198,6 +198,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SwarmClfError as exc:
         print(f'swarm_experiment: {exc}', file=sys.stderr)
         return 2
+    except RuntimeError as exc:  # a run that did not finish: what each node waited for
+        print(f'swarm_experiment: {exc}', file=sys.stderr)
+        return 1
     wall = time.perf_counter() - start
     folder = Path(args.bag_dir) / args.name
     print(f'{args.runs} runs of {args.duration} s in {wall:.1f} s wall -> {folder}')

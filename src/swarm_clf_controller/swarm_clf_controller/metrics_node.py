@@ -124,7 +124,9 @@ class MetricsNode(Node):
         self._metrics_name = self.resolve_topic_name(topics.METRICS_TOPIC)
         self._recorded.append((self._metrics_name, topics.METRICS_TYPE, DATA_QOS))
         if v['record']:
-            name = v['run_name'] or time.strftime('run_%Y%m%d_%H%M%S')
+            # A plain name: a bag never lands outside bag_dir (../x, /abs/path refused).
+            name = topics.check_run_name(v['run_name']) if v['run_name'] else \
+                time.strftime('run_%Y%m%d_%H%M%S')
             self._bag_base = os.path.join(v['bag_dir'], name)
             self._open_bag(self._bag_base)
         self._subs = []

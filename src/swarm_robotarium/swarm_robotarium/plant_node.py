@@ -151,9 +151,10 @@ class RobotariumPlantNode(PlantNode):
             self.get_logger().info(line + ' (a submission must have none)')
 
     def close(self) -> None:
-        """Report rps's counts when the node is stopped before its run ended."""
+        """Report rps's counts, and where the run stood, when stopped before its end."""
         if not self.done:
             self.finish()
+        super().close()
 
 
 def main(args=None) -> int:

@@ -101,7 +101,7 @@ def run_plant(choose: Callable, *, n: int = N, timeout: float = 60.0, **values):
     """Run robotarium_plant against a stand-in; return (plant node, stand-in)."""
     context = Context()
     rclpy.init(context=context)
-    values = {'num_robots': n, 'integrator': 'euler', 'wait_for': [],
+    values = {'num_robots': n, 'integrator': 'euler', 'wait_for': ['stand_in'],
               'start_delay': 0.0, **values}
     try:
         stand_in = StandIn(context, n, choose)
@@ -188,7 +188,10 @@ def test_rps_reports_reach_simulator_info():
     assert errors['actuator'] == 0
     # Republished when the counts changed, at most once per simulated second, and last.
     counts = [i['rps']['errors']['boundary'] for i in seen.infos]
-    assert counts[0] == 0 and counts == sorted(counts) and 3 <= len(counts) <= 6
+    assert counts[0] == 0 and counts == sorted(counts)
+    # Then once more at the end: the run finished, with the steps it published.
+    assert [i['finished'] for i in seen.infos] == [False] * (len(counts) - 1) + [True]
+    assert seen.infos[-1]['published'] == plant.k + 1 and 3 <= len(counts) - 1 <= 6
     assert seen.infos[-1]['initial_poses'] == np.reshape(start, (N, 3)).tolist()
 
 

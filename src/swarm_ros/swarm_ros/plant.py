@@ -245,11 +245,16 @@ class PlantNode(Node):
             if stamp_ns != self.k * self.period_ns:
                 return
             self._string_bits = bits
-        elif stamp_ns not in self._step_stamps:
-            return  # realtime: a frame that answers none of the recent steps
+        else:
+            # Realtime: the newest step the decision can have seen (its poses' stamp, or
+            # the decision time on a clock); none of the recent steps: ignored.
+            answered = next((k for t, k in reversed(self._step_stamps.items())
+                             if t <= stamp_ns), None)
+            if answered is None:
+                return
+            self._bit_step[:] = answered
         self.modes[:] = bits
         self._answered[:] = True
-        self._bit_step[:] = self._step_stamps.get(stamp_ns, self.k)
         if self.lockstep:
             self._try_advance()
 

@@ -77,7 +77,7 @@ def _robot_specs() -> dict[str, Spec]:
         text = f'{info.description} [{info.unit}]' if info.unit else info.description
         specs[info.name] = Spec(getattr(defaults, info.name), f'{text}; rule: {info.constraint}',
                                 info.minimum, info.maximum, choices=info.choices or None)
-    specs['num_robots'] = Spec(6, 'Number of robots N', 2, 100_000, read_only=True)
+    specs['num_robots'] = Spec(6, 'Number of robots N', 2, 10_000, read_only=True)
     specs['robot_prefix'] = Spec(
         'robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)', read_only=True)
     specs['transport'] = Spec(
