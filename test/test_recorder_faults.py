@@ -16,10 +16,14 @@
 
 from __future__ import annotations
 
+import json
+import signal
 import subprocess
+import time
 
 import pytest
-from swarm_ros.wiring import node_command
+from swarm_ros.wiring import GraphConfig, node_command, node_parameters
+import yaml
 
 
 @pytest.mark.parametrize('run_name', ['../../escaped_run', '/tmp/absolute_run', '..',
@@ -33,3 +37,30 @@ def test_a_run_name_that_leaves_bag_dir_is_refused_naming_it(tmp_path, run_name)
     assert f'invalid run_name={run_name!r}' in out.stderr and 'Traceback' not in out.stderr
     # Nothing was created, inside bag_dir or outside it.
     assert not any(tmp_path.rglob('*.mcap')) and not bag_dir.exists()
+
+
+def test_a_recorder_whose_plant_died_closes_its_bag_and_says_so(tmp_path):
+    values = node_parameters(GraphConfig(duration=40.0, bag_dir=str(tmp_path), run_name='x'))
+    procs = {exe: subprocess.Popen(node_command(exe, values[exe]), stderr=subprocess.PIPE,
+                                   text=True)
+             for exe in ('metrics_node', 'controller_node', 'simulator_node')}
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not any((tmp_path / 'x').glob('*.mcap')):
+            time.sleep(0.1)
+        time.sleep(1.0)
+        procs['simulator_node'].kill()
+        _out, err = procs['metrics_node'].communicate(timeout=60)
+    finally:
+        for proc in procs.values():
+            if proc.poll() is None:
+                proc.send_signal(signal.SIGINT)
+            proc.communicate(timeout=30)
+    # Discovery forgets a killed process after its lease (Fast DDS: 20 s), then end_timeout.
+    assert procs['metrics_node'].returncode == 1, err
+    assert 'the plant left before the last step 1212' in err, err
+    meta = yaml.safe_load((tmp_path / 'x' / 'metadata.yaml').read_text())
+    run = json.loads(meta['rosbag2_bagfile_information']['custom_data']['swarm_clf.run'])
+    record = run['completeness']
+    assert record['ended'] == 'the plant stopped before its last step'
+    assert record['missed']['/robot_0/pose']['steps'][-1][1] == 1212

@@ -152,6 +152,8 @@ class MetricsNode(Node):
         self._raw(topics.SWITCHING_STRING_TOPIC, topics.SWITCHING_STRING_TYPE,
                   self._on_string, per_step=True)
         self._per_step[self._metrics_name] = True
+        #: A topic only the plant publishes: it is gone when that topic has no publisher.
+        self._plant_topic = self.resolve_topic_name(topics.SIMULATOR_INFO_TOPIC)
         if self.clocked:
             # Decisions on a clock of their own: not one per plant step.
             for topic in (self._metrics_name,
@@ -187,6 +189,7 @@ class MetricsNode(Node):
         self.extent: RunExtent | None = None
         self._tallies: dict[str, StepTally] = {}
         self._end_due: float | None = None
+        self._plant_gone: float | None = None
         #: The completeness record of the bag, once its run ended.
         self.completeness: dict | None = None
         self.done = False
@@ -434,6 +437,18 @@ class MetricsNode(Node):
             self._end_due = now
         if self._end_due is not None and now - self._end_due > self._values['end_timeout']:
             self._finish('complete')
+            return
+        # A plant that is gone before its last step (killed, crashed): the run is over.
+        if self.count_publishers(self._plant_topic) == 0:
+            if self._plant_gone is None:
+                self._plant_gone = now
+            elif now - self._plant_gone > self._values['end_timeout']:
+                self.get_logger().error(
+                    f'the plant left before the last step {extent.final_step}: no publisher '
+                    f'on {self._plant_topic} for {self._values["end_timeout"]} s')
+                self._finish('the plant stopped before its last step')
+        else:
+            self._plant_gone = None
 
     def _end_is_due(self, extent: RunExtent, tallies: list) -> bool:
         """Return whether the run's last step should be in by now."""
@@ -611,7 +626,7 @@ class MetricsNode(Node):
             self.get_logger().error(
                 f'{self.bag_path or "the run"} misses steps ({record["ended"]}): '
                 + _missed_text(record))
-            if record['ended'] == 'missed steps':
+            if record['ended'] not in ('stopped', 'a new run began'):
                 self.exit_code = 1
         elif record['ended'] == 'complete':
             self.get_logger().info(
