@@ -346,6 +346,10 @@ def test_swarm_launch_starts_the_graph_with_the_run_arguments():
     fed = {n.executable: {p.name: p.value for p in n.params if p.name} for n in launch.nodes}
     for node in fed.values():
         assert node['num_robots'] == '$(var num_robots)'
+        # Every node on the same transport, or transport:=batched would be half ignored.
+        assert node['transport'] == '$(var transport)'
+    assert launch.args['transport'].choices == list(topics.TRANSPORTS)
+    assert fed['simulator_node']['arena_width'] == '$(var arena_width)'
     # The recorder takes the run's extent from the plant, never a duration of its own.
     assert 'duration' in fed['simulator_node'] and 'duration' not in fed['metrics_node']
     # The default timing is lockstep, so the pose timeout is the lockstep one.

@@ -23,6 +23,16 @@
     <choice value="lockstep"/>
     <choice value="realtime"/>
   </arg>
+  <arg name="transport" default="per_robot"
+       description="per_robot topics, batched frames (large N), or both">
+    <choice value="per_robot"/>
+    <choice value="batched"/>
+    <choice value="both"/>
+  </arg>
+  <arg name="arena_width" default="3.2"
+       description="Width of the initial-position rectangle [m]; grow it with N"/>
+  <arg name="arena_height" default="2.0"
+       description="Height of the initial-position rectangle [m]; grow it with N"/>
   <arg name="seed" default="1" description="Seed of the random initial poses"/>
   <arg name="duration" default="40.0"
        description="Simulated time [s], then the simulator and the recorder exit; 0 = forever"/>
@@ -39,6 +49,7 @@
         on_exit="shutdown">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
+    <param name="transport" type="str" value="$(var transport)"/>
     <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
     <param name="run_name" type="str" value="$(var run_name)"/>
     <param name="bag_dir" type="str" value="$(var bag_dir)"/>
@@ -49,6 +60,7 @@
         output="screen">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
+    <param name="transport" type="str" value="$(var transport)"/>
     <param name="strategy" type="str" value="$(var strategy)"/>
     <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
   </node>
@@ -57,8 +69,11 @@
         namespace="$(var namespace)" output="screen">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
+    <param name="transport" type="str" value="$(var transport)"/>
     <param name="seed" type="int" value="$(var seed)"/>
     <param name="timing_mode" type="str" value="$(var timing_mode)"/>
     <param name="duration" type="float" value="$(var duration)"/>
+    <param name="arena_width" type="float" value="$(var arena_width)"/>
+    <param name="arena_height" type="float" value="$(var arena_height)"/>
   </node>
 </launch>
