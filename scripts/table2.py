@@ -51,6 +51,10 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--out', default='docs/table2', help='summary and figures (docs/table2)')
     parser.add_argument('--workers', type=int, default=os.cpu_count() or 1,
                         help='parallel worker processes (CPU count)')
+    parser.add_argument('--accept-incomplete', action='store_true',
+                        help='keep incomplete bags (missed steps, lost chunks) in the '
+                             'groups; without it swarm_analyze refuses them and this '
+                             'script exits non-zero')
     return parser.parse_args(argv)
 
 
@@ -101,12 +105,13 @@ def main(argv=None) -> int:
                    workers=args.workers, overwrite=True)
     runs_wall = time.perf_counter() - start
     out = Path(args.out)
+    accept = ['--accept-incomplete'] if args.accept_incomplete else []
     code = analyze([str(Path(args.bag_dir) / args.name), '--out', str(out), '--figures',
-                    '--run-index', str(min(50, args.runs)), '-q'])
+                    '--run-index', str(min(50, args.runs)), '-q', *accept])
     if code != 0:
         return code
     code = analyze([str(Path(args.bag_dir) / f'{args.name}_paper_law'), '--out',
-                    str(out / 'paper_law'), '-q'])
+                    str(out / 'paper_law'), '-q', *accept])
     if code != 0:
         return code
     wall = time.perf_counter() - start

@@ -116,7 +116,7 @@ def _plant_and_controller(values: dict) -> list[subprocess.Popen]:
 
 
 def test_a_recorder_two_seconds_late_in_realtime_names_the_steps_it_missed(tmp_path):
-    duration = 4.0
+    duration = 8.0
     values = node_parameters(GraphConfig(duration=duration, timing_mode='realtime',
                                          bag_dir=str(tmp_path), run_name='late'))
     procs = _plant_and_controller(values)
@@ -136,9 +136,12 @@ def test_a_recorder_two_seconds_late_in_realtime_names_the_steps_it_missed(tmp_p
         miss = record['missed'][f'/robot_{i}/pose']
         assert miss['estimated'] and miss['expected'] == steps
         # The recorder came about 2 s (60 steps) late: those steps, from step 0, are gone.
+        # The count is exact; where they were is estimated from the stamps, which a late
+        # timer on a loaded machine stretches (and a stretched step looks like a gap).
+        missed = steps - miss['recorded']
+        assert 30 <= missed < steps - 60, miss
         (first, last), *_ = miss['steps']
-        assert first == 0 and 20 <= last < steps - 20, miss
-        assert miss['recorded'] <= steps - (last + 1)
+        assert first == 0 and abs((last + 1) - missed) <= max(3, missed // 5), miss
     assert '/robot_0/pose' in err and 'misses steps' in err
     analyzed = subprocess.run(
         [sys.executable, '-m', 'swarm_clf_controller.analyze_cli', str(tmp_path / 'late'),

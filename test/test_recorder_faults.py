@@ -17,6 +17,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import signal
 import subprocess
 import time
@@ -64,3 +65,40 @@ def test_a_recorder_whose_plant_died_closes_its_bag_and_says_so(tmp_path):
     record = run['completeness']
     assert record['ended'] == 'the plant stopped before its last step'
     assert record['missed']['/robot_0/pose']['steps'][-1][1] == 1212
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 512 KiB tmpfs for the test, unmounted after (needs root and mount, else skipped)."""
+    where = tmp_path / 'disk'
+    where.mkdir()
+    if shutil.which('mount') is None:
+        pytest.skip('no mount command')
+    done = subprocess.run(['mount', '-t', 'tmpfs', '-o', 'size=512k', 'tmpfs', str(where)],
+                          capture_output=True, text=True)
+    if done.returncode != 0:
+        pytest.skip(f'cannot mount a tmpfs here: {done.stderr.strip()}')
+    yield where
+    if subprocess.run(['umount', str(where)], capture_output=True).returncode:
+        subprocess.run(['umount', '-l', str(where)], check=False)
+
+
+def test_a_full_disk_stops_the_recording_not_the_metrics(small_disk):
+    from swarm_bringup.lockstep import run_graph
+    from swarm_clf_controller.bag_io import read_run
+    duration = 20.0
+    result = run_graph(GraphConfig(duration=duration, bag_dir=str(small_disk),
+                                   run_name='full'))
+    # The metrics went on to the last step, after the disk was full.
+    final_step = int(round(duration / 0.033))
+    assert result.final_metrics is not None
+    stamp = result.final_metrics.header.stamp
+    assert stamp.sec * 10**9 + stamp.nanosec == final_step * 33_000_000
+    bag = small_disk / 'full'
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())
+    run_info = json.loads(meta['rosbag2_bagfile_information']['custom_data']['swarm_clf.run'])
+    assert run_info['completeness']['ended'].startswith('write failed: ')
+    assert 'No space left on device' in run_info['completeness']['ended']
+    # Readable up to its last complete chunk, and said to be incomplete.
+    run = read_run(bag)
+    assert 50 < len(run.metrics) < final_step and not run.status.complete

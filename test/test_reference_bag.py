@@ -225,7 +225,7 @@ def test_swarm_analyze_reports_a_cut_bag_without_a_traceback(cut_bag, tmp_path, 
     out_dir = tmp_path / 'analysis'
     status = analyze([str(cut_bag), '--out', str(out_dir)])
     out, err = capsys.readouterr()
-    assert status == 0
+    assert status == 4  # an incomplete bag is never silent
     assert 'Traceback' not in out + err
     assert 'swarm_analyze: warning:' in err and 'truncated' in err
     assert 'INCOMPLETE bag' in out

@@ -32,7 +32,11 @@ pair of robots starting to overlap, i.e. closer than 2 r, counted from the poses
 ``collision_steps`` (samples with at least one overlapping pair), ``min_distance`` [m]
 (smallest centre distance over the whole run), ``metrics_checked`` (samples recomputed),
 ``metrics_mismatches`` (recorded values differing from the recompute, relative tolerance
-1e-9), ``complete`` (false for a cut bag) and ``warnings`` (count; the texts in JSON).
+1e-9), ``complete`` (false for an incomplete bag: steps the recorder missed, a cut
+file, a lost chunk, a topic of the wrong type, no sample), ``warnings`` (count; the
+texts in JSON), ``completeness`` ("complete", "incomplete", or "unknown" for a sound bag
+whose recorder wrote no completeness record) and ``missing`` (what the bag misses, one
+line, "; " between the items; empty if nothing).
 
 Per group (``summary.csv``: one row per strategy and N; ``summary.json`` ``groups[]``):
 ``strategy``, ``num_robots``, ``runs``, ``incomplete_runs``, then for each of ``delta``,
@@ -43,8 +47,10 @@ reached kappa = 1) and ``min_distance`` (per-run minima) the columns ``<name>_me
 ``runs_with_collision``, ``metrics_mismatches`` (total). In JSON a group holds the same
 values with the statistics nested: ``{"delta": {"mean": .., "min": .., "max": ..,
 "std": ..}, ...}``. ``summary.json`` is ``{"schema": "swarm_clf.summary/1", "groups":
-[...], "runs": [...], "errors": ["<path>: <why it could not be read>", ...]}``; NaN is
-written as null.
+[...], "runs": [...], "errors": ["<path>: <why it could not be read>", ...], "refused":
+["<path>: <why it was left out of its group>", ...]}``; NaN is written as null. A run
+refused from its group (an incomplete bag among several, see ``swarm_analyze
+--accept-incomplete``) is in neither ``groups`` nor ``runs``.
 """
 
 from __future__ import annotations
@@ -76,6 +82,8 @@ __all__ = [
     'TimeSeries',
     'check_metrics',
     'collision_events',
+    'describe_completeness',
+    'refusal',
     'find_bags',
     'group_fields',
     'load_runs',
@@ -411,6 +419,8 @@ class RunSummary:
     metrics_mismatches: int
     complete: bool
     warnings: tuple[str, ...]
+    completeness: str = 'complete'
+    missing: str = ''
 
     def as_dict(self) -> dict[str, Any]:
         """Return the fields as a JSON-ready dict (NaN -> None)."""
@@ -432,6 +442,7 @@ def summarize_run(run: RunData, *, check: bool = True,
     params, param_warnings = run_params(run)
     series = time_series(run, params=params) if series is None else series
     warnings = list(run.warnings) + list(param_warnings)
+    status = run.status
     checked = mismatched = 0
     if check:
         result = check_metrics(run, params=params)
@@ -465,8 +476,9 @@ def summarize_run(run: RunData, *, check: bool = True,
         delta_tilde=last(series.delta_tilde), eta=last(series.eta),
         delta_star=series.delta_star, time_to_kappa1=time_to_kappa1(series),
         collisions=events, collision_steps=steps, min_distance=min_distance,
-        metrics_checked=checked, metrics_mismatches=mismatched, complete=run.complete,
-        warnings=tuple(warnings))
+        metrics_checked=checked, metrics_mismatches=mismatched, complete=status.complete,
+        warnings=tuple(warnings), completeness=status.state,
+        missing='; '.join(status.problems))
 
 
 def _nanmin(values: np.ndarray) -> float:
@@ -587,20 +599,44 @@ class GroupSummary:
 
 @dataclasses.dataclass(frozen=True)
 class Summary:
-    """Runs, their groups (by strategy and N) and the bags that could not be read."""
+    """Runs, their groups (by strategy and N), the bags not read and the runs refused."""
 
     groups: tuple[GroupSummary, ...]
     runs: tuple[RunSummary, ...]
     errors: tuple[str, ...]
+    refused: tuple[str, ...] = ()
 
     def as_dict(self) -> dict[str, Any]:
         """Return the JSON document (schema in the module docstring)."""
         return {'schema': SUMMARY_SCHEMA, 'groups': [g.as_dict() for g in self.groups],
-                'runs': [r.as_dict() for r in self.runs], 'errors': list(self.errors)}
+                'runs': [r.as_dict() for r in self.runs], 'errors': list(self.errors),
+                'refused': list(self.refused)}
 
 
-def summarize(runs: Sequence[RunSummary], errors: Sequence[str] = ()) -> Summary:
-    """Group run summaries by (strategy, N) and compute the statistics of each group."""
+def describe_completeness(run: RunSummary) -> str:
+    """Return ``complete bag``, ``INCOMPLETE bag: <what is missing>`` or unknown."""
+    from swarm_clf_controller.bag_faults import BagStatus
+    problems = tuple(run.missing.split('; ')) if run.missing else ()
+    return BagStatus(run.completeness, problems).describe()
+
+
+def refusal(run: RunSummary) -> str:
+    """Return the line that refuses an incomplete run from its group."""
+    return (f'{run.path}: refused from the group {run.strategy or "unknown"} N='
+            f'{run.num_robots}: INCOMPLETE bag: {run.missing} (--accept-incomplete '
+            'puts it in)')
+
+
+def summarize(runs: Sequence[RunSummary], errors: Sequence[str] = (),
+              refused: Sequence[str] = ()) -> Summary:
+    """Group run summaries by (strategy, N) and compute the statistics of each group.
+
+    Args:
+        runs: The runs to group (refused ones left out already).
+        errors: One line per bag that could not be read.
+        refused: One line per run left out of its group (see `refusal`).
+
+    """
     keys: list[tuple[str, int]] = []
     for run in runs:
         if (run.strategy, run.num_robots) not in keys:
@@ -616,7 +652,7 @@ def summarize(runs: Sequence[RunSummary], errors: Sequence[str] = ()) -> Summary
             collisions_total=sum(r.collisions for r in members),
             runs_with_collision=sum(r.collisions > 0 for r in members),
             metrics_mismatches=sum(r.metrics_mismatches for r in members)))
-    return Summary(tuple(groups), tuple(runs), tuple(errors))
+    return Summary(tuple(groups), tuple(runs), tuple(errors), tuple(refused))
 
 
 def _fmt(value: float, digits: int = 4) -> str:
@@ -651,6 +687,9 @@ def summary_table(summary: Summary) -> str:
                   'runs with a collision\n')
     if summary.errors:
         out.write(f'{len(summary.errors)} bag(s) could not be read\n')
+    if summary.refused:
+        out.write(f'{len(summary.refused)} incomplete bag(s) refused from their group '
+                  '(--accept-incomplete puts them in)\n')
     return out.getvalue()
 
 

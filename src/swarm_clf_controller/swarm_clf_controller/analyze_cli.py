@@ -15,9 +15,11 @@
 """``swarm_analyze``: summary, CSV/JSON and figures of recorded swarm bags (no ROS runtime).
 
 Run ``swarm_analyze --help`` for the options. Bad input (a missing, empty or foreign bag,
-a bag without metadata.yaml, a bag cut by a killed writer) gives one line on stderr per
-problem and the analysis of whatever is readable; the exit status is non-zero only when
-nothing at all was readable (or with ``--strict``).
+a bag without metadata.yaml, a bag cut by a killed writer, a corrupt chunk) gives one
+line on stderr per problem and the analysis of whatever is readable. The exit status is
+non-zero when nothing at all was readable, when a bag is incomplete (unless
+``--accept-incomplete``; among several bags an incomplete one is also left out of its
+group), or with ``--strict``.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ EXIT_OK = 0
 EXIT_NOTHING_READABLE = 1
 EXIT_USAGE = 2
 EXIT_STRICT = 3
+EXIT_INCOMPLETE = 4
 
 _DESCRIPTION = """\
 Analyse recorded swarm_clf bags (rosbag2 + MCAP) offline.
@@ -63,9 +66,21 @@ examples:
   swarm_analyze bags/table2 --out docs/table2 --figures --run-index 50
   swarm_analyze bags/table2 --csv summary.csv --json summary.json
 
+completeness: a bag is incomplete when its recorder missed steps (its metadata.yaml
+says which, per topic), or was stopped or failed before the end, or when a chunk is
+lost (corrupt: its time range and messages are named) or the file is cut, a topic has
+the wrong type, or it holds no sample. Each such bag gets a line on stderr saying what
+it misses (one bag: its summary line too); runs.csv and summary.json have the columns
+complete, completeness and missing. Of several
+bags, an incomplete one is refused from its group (strategy and N): not counted in its
+statistics, nor in runs.csv; summary.json lists it under "refused". Bags recorded before
+the recorder wrote its completeness record count as complete when nothing was lost in
+reading them ("completeness unknown").
+
 exit status: 0 when at least one bag was readable (damaged bags are reported on stderr
 and analysed as far as they can be read), 1 when nothing was readable, 2 for a usage
-error, 3 with --strict when any bag had an error, a warning or a metrics mismatch.
+error, 3 with --strict when any bag had an error, a warning or a metrics mismatch, 4
+when a bag is incomplete and --accept-incomplete is not given.
 """
 
 
@@ -112,6 +127,10 @@ def build_parser() -> argparse.ArgumentParser:
                             '(default: the end of the run)')
     parser.add_argument('--no-check', action='store_true',
                         help='do not recompute the metrics from the poses (faster)')
+    parser.add_argument('--accept-incomplete', action='store_true',
+                        help='analyse incomplete bags (missed steps, lost chunks, a cut '
+                             'file, a mistyped topic, no sample) like complete ones: keep '
+                             'them in their group and exit 0 (they are still reported)')
     parser.add_argument('--strict', action='store_true',
                         help='exit 3 if any bag had an error, a warning or a mismatch')
     parser.add_argument('-q', '--quiet', action='store_true',
@@ -190,6 +209,8 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     summaries = []
     series = []
     analysed = []
+    refused: list[str] = []
+    grouped = len(runs) > 1
     for run in runs:
         try:
             ts = analysis.time_series(run)
@@ -201,19 +222,29 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             continue
         for text in summary.warnings:
             report.warning(text)
+        if not summary.complete:
+            if args.accept_incomplete:
+                report.warning(f'{run.path}: INCOMPLETE bag: {summary.missing}; '
+                               'analysed as it is (--accept-incomplete)')
+            elif grouped:
+                refused.append(analysis.refusal(summary))
+                report.error(refused[-1])
+                continue
+            else:
+                report.error(f'{run.path}: INCOMPLETE bag: {summary.missing}')
         summaries.append(summary)
         series.append(ts)
         analysed.append(run)
     runs = analysed
-    if not runs:
+    if not runs and not refused:
         report.error(f'nothing analysable at {path}')
         return EXIT_NOTHING_READABLE
-    summary = analysis.summarize(summaries, errors)
+    summary = analysis.summarize(summaries, errors, refused)
     out.write(analysis.summary_table(summary))
-    if len(runs) == 1:
+    if len(runs) == 1 and not grouped:
         s = summaries[0]
         out.write(f'run {s.name}: {s.steps} samples over {s.duration:.3f} s, '
-                  f'{"complete" if s.complete else "INCOMPLETE"} bag, '
+                  f'{analysis.describe_completeness(s)}, '
                   f'metrics check: {s.metrics_checked} samples, '
                   f'{s.metrics_mismatches} mismatches\n')
     out.flush()
@@ -260,6 +291,8 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
             written.extend(_animation(runs[pick], series[pick], target, args, out, report))
     for item in written:
         out.write(f'wrote {item}\n')
+    if not args.accept_incomplete and (refused or any(not s.complete for s in summaries)):
+        return EXIT_INCOMPLETE
     if args.strict and (report.errors or report.warnings
                         or any(s.metrics_mismatches for s in summaries)):
         return EXIT_STRICT

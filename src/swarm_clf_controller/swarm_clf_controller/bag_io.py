@@ -31,16 +31,20 @@ and one MCAP file ``<name>.mcap`` (profile ros2, uncompressed chunks, CDR messag
   A JSON ``/swarm/simulator_info`` (std_msgs/String) is read into
   ``RunData.run_info['simulator']``.
 - ``metadata.yaml`` ``custom_data``: ``swarm_clf.run`` = the same run description JSON,
-  ``swarm_clf.bag_format`` = "1". It is only written by `BagWriter.close`.
+  ``swarm_clf.bag_format`` = "1". It is only written by `BagWriter.close` (or when
+  writing failed, see below). ``metadata.yaml.reserve``: disk space held for it while
+  the bag is open (random bytes; deleted when metadata.yaml is written).
 
 The run description (``run_info``) is a JSON object chosen by the recorder. The reader
 uses these keys when present: ``num_robots`` (int), ``robot_prefix`` (str, default
 "robot"), ``strategy`` (str; else the strategy of the first recorded decision),
 ``seed`` (int), ``parameters`` (the ``SwarmParams.to_dict()`` mapping; ``params`` is
-accepted too), ``duration`` [s] and ``timing`` ("lockstep" or "realtime"); other keys
-are kept as they are. metadata.yaml may hold keys the /swarm/run_info message lacks (what
-the recorder learnt after its first message); a key of the message that metadata.yaml
-lacks, or holds with another value, is warned about.
+accepted too), ``duration`` [s], ``timing`` ("lockstep" or "realtime") and
+``completeness`` (the recorder's account of what it missed, see
+`swarm_clf_controller.bag_faults`); other keys are kept as they are. metadata.yaml may
+hold keys the /swarm/run_info message lacks (what the recorder learnt after its first
+message); a key of the message that metadata.yaml lacks, or holds with another value, is
+warned about.
 
 Chunking and killed writers
 ---------------------------
@@ -55,32 +59,50 @@ metadata as metadata.yaml, as rosbag2 writes it) and metadata.yaml are written o
 `BagWriter.close`. A writer killed with SIGKILL therefore loses at most its chunk in
 progress; `read_run` recovers such a bag record by record with
 ``mcap.stream_reader.StreamReader`` up to the cut, and says so in ``RunData.warnings``.
+A chunk that fails its CRC check is skipped, and only it (`bag_faults.scan_mcap`).
+
+A full disk
+-----------
+An OSError while writing (ENOSPC) makes `BagWriter.write`, `flush`, `add_topic` or
+`close` raise one `BagWriteError`; the writer is then *failed* and closed: the .mcap is
+cut back to its last complete chunk (readable record by record), the reserve file is
+deleted and metadata.yaml written in its space, its run description saying
+``"completeness": {"ended": "write failed: <reason>", ...}``. Every later call of
+`write`, `write_msg`, `flush`, `add_topic` and `close` on it returns quietly and does
+nothing (`BagWriter.failed` says why); `update_run_info` still merges into that
+metadata.yaml (best effort), ``ended`` staying ``write failed: <reason>``.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import json
+import os
 from pathlib import Path
 import re
-from typing import Any, Callable, Iterable, Iterator, Mapping
+from typing import Any, Callable, Iterable, Iterator, Mapping, NoReturn
 
 from mcap.writer import CompressionType, LIBRARY_IDENTIFIER, Writer
 import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
+from swarm_clf_controller import bag_faults
+from swarm_clf_controller.bag_faults import BagStatus, LostChunk
 from swarm_core.geometry import poses_from_fields
 from swarm_core.params import SwarmClfError
 from swarm_core.pose_sets import Offer, PoseCollector
 from swarm_ros import topics
 from swarm_ros.batched import pose_array_rows
-from swarm_ros.cdr import pose_row
+from swarm_ros.cdr import POSE_ROW_DECODERS
 import yaml
 
 __all__ = [
     'BAG_FORMAT',
     'BagError',
+    'BagStatus',
+    'BagWriteError',
     'BagWriter',
     'CUSTOM_DATA_KEY',
     'DEFAULT_CHUNK_BYTES',
@@ -120,6 +142,9 @@ _ROS_DISTRO = 'jazzy'
 _SERIALIZATION_FORMAT = 'cdr'
 _LIBRARY = f'swarm_clf_controller.bag_io; {LIBRARY_IDENTIFIER}'
 _YAML_WIDTH = 1 << 20  # no folding: the run description JSON stays on one line
+#: Disk space held for metadata.yaml: this much, plus per topic twice its entry.
+_RESERVE_BASE = 64 * 1024
+_RESERVE_PER_TOPIC = 320
 
 _INTERFACE_PACKAGE = 'swarm_interfaces'
 _INTERFACE_TYPES = (topics.SWITCHING_STRING_TYPE, topics.METRICS_TYPE, topics.MODES_TYPE)
@@ -136,6 +161,13 @@ class BagError(SwarmClfError):
     def __init__(self, message: str) -> None:
         """Build the error from its message."""
         super().__init__(message)
+
+
+class BagWriteError(BagError):
+    """Writing a bag failed (an OSError such as ENOSPC); raised once, then the writer is failed.
+
+    The message names the bag, the OS error, and what the bag still holds.
+    """
 
 
 # -- type store -------------------------------------------------------------------------
@@ -221,6 +253,11 @@ class _PlainDumper(yaml.SafeDumper):
     def ignore_aliases(self, data: Any) -> bool:
         """Return True: no anchors and aliases (``&id001``) in a bag's metadata."""
         return True
+
+
+def _open_new(path: Path) -> Any:
+    """Return a new file opened for binary writing (tests replace it by a full disk)."""
+    return path.open('xb')
 
 
 def _dump_yaml(value: Any) -> str:
@@ -325,20 +362,27 @@ class BagWriter:
         self._t_max = 0
         self._info_written = False
         self._closed = False
+        self._failed: str | None = None
         self._file_end = 0
+        self._on_disk: tuple[dict[str, int], int | None, int] = ({}, None, 0)
+        self._reserved = 0
+        self._reserve_need = _RESERVE_BASE
         self._mcap_name = f'{self._path.name}.mcap'
         try:
             self._path.mkdir(mode=0o755, parents=True)
-            self._file = (self._path / self._mcap_name).open('xb')
+            self._file = _open_new(self._path / self._mcap_name)
+            self._reserved = bag_faults.grow_reserve(self._path, _RESERVE_BASE, 0)
         except OSError as err:
             raise BagError(f'{self._path}: cannot create the bag: {err}') from None
         self._mcap = Writer(self._file, chunk_size=chunk_bytes,
                             compression=CompressionType.NONE)
-        self._mcap.start(profile='ros2', library=_LIBRARY)
-        self._flush()
+        with self._io():
+            self._mcap.start(profile='ros2', library=_LIBRARY)
+            self._flush()
         self.add_topic(RUN_INFO_TOPIC, RUN_INFO_TYPE)
         if start_time_ns is not None:
-            self._write_run_info(start_time_ns)
+            with self._io():
+                self._write_run_info(start_time_ns)
 
     # -- properties ----------------------------------------------------------------------
 
@@ -351,6 +395,11 @@ class BagWriter:
     def closed(self) -> bool:
         """Return True once `close` ran."""
         return self._closed
+
+    @property
+    def failed(self) -> str | None:
+        """Return the OS error that failed the writer, or None while it has not."""
+        return self._failed
 
     @property
     def messages_written(self) -> int:
@@ -383,8 +432,11 @@ class BagWriter:
         Raises:
             BagError: Closed bag, unknown type, bad QoS YAML, or the topic exists with
                 another type.
+            BagWriteError: Writing failed (see the module docstring).
 
         """
+        if self._failed is not None:
+            return
         self._check_open()
         if topic in self._topics:
             known = self._topics[topic].msgtype
@@ -410,13 +462,20 @@ class BagWriter:
         except Exception as err:  # noqa: BLE001 (rosbags TypesysError: a missing sub-type)
             raise BagError(f'{self._path}: cannot describe {msgtype} of {topic}: '
                            f'{err}') from None
-        channel_id = self._mcap.register_channel(
-            topic=topic, message_encoding=_SERIALIZATION_FORMAT, schema_id=schema_id,
-            metadata={'offered_qos_profiles': offered_qos_profiles.strip() or '[]',
-                      'topic_type_hash': type_hash})
-        self._topics[topic] = _Topic(channel_id, msgtype, type_hash, qos)
-        self._counts[topic] = 0
-        self._sync_chunk()
+        with self._io():
+            channel_id = self._mcap.register_channel(
+                topic=topic, message_encoding=_SERIALIZATION_FORMAT, schema_id=schema_id,
+                metadata={'offered_qos_profiles': offered_qos_profiles.strip() or '[]',
+                          'topic_type_hash': type_hash})
+            self._topics[topic] = _Topic(channel_id, msgtype, type_hash, qos)
+            self._counts[topic] = 0
+            # metadata.yaml lists every topic: hold room for its entry.
+            self._reserve_need += 2 * (len(topic) + len(msgtype) + len(offered_qos_profiles)
+                                       + _RESERVE_PER_TOPIC)
+            if self._reserve_need > self._reserved:
+                self._reserved = bag_faults.grow_reserve(
+                    self._path, max(self._reserve_need, 2 * self._reserved), self._reserved)
+            self._sync_chunk()
 
     def write(self, topic: str, t_ns: int, data: bytes | bytearray | memoryview) -> None:
         """Write one message as raw CDR bytes.
@@ -428,8 +487,11 @@ class BagWriter:
 
         Raises:
             BagError: Closed bag, unknown topic, bad time or data.
+            BagWriteError: Writing failed (see the module docstring).
 
         """
+        if self._failed is not None:
+            return
         self._check_open()
         if topic not in self._topics:
             raise BagError(f'{self._path}: topic {topic} was not added (call add_topic)')
@@ -440,12 +502,15 @@ class BagWriter:
             raise BagError(f'{self._path}: data on {topic} must be bytes, got '
                            f'{type(data).__name__}')
         t_ns = int(t_ns)
-        if not self._info_written:
-            self._write_run_info(t_ns)
-        self._put(topic, t_ns, bytes(data))
+        with self._io():
+            if not self._info_written:
+                self._write_run_info(t_ns)
+            self._put(topic, t_ns, bytes(data))
 
     def write_msg(self, topic: str, t_ns: int, msg: Any) -> None:
         """Serialize a rosbags message object with the typestore and `write` it."""
+        if self._failed is not None:
+            return
         self._check_open()
         known = self._topics.get(topic)
         if known is None:
@@ -453,10 +518,19 @@ class BagWriter:
         self.write(topic, t_ns, self._typestore.serialize_cdr(msg, known.msgtype))
 
     def flush(self) -> None:
-        """Write the pending chunk out and flush the file (no-op when nothing pends)."""
+        """Write the pending chunk out and flush the file (no-op when nothing pends).
+
+        Raises:
+            BagError: Closed bag.
+            BagWriteError: Writing failed (see the module docstring).
+
+        """
+        if self._failed is not None:
+            return
         self._check_open()
         if self._written > self._flushed:
-            self._flush()
+            with self._io():
+                self._flush()
 
     def update_run_info(self, extra: Mapping[str, Any]) -> None:
         """Merge `extra` into the run description that metadata.yaml gets at close.
@@ -464,10 +538,22 @@ class BagWriter:
         The /swarm/run_info message, written with the first message, keeps what was known
         then; a recorder adds what it learns later (e.g. the simulator's seed).
 
+        After a failure it still merges `extra` into the failed bag's metadata.yaml (best
+        effort, quietly), keeping ``completeness.ended`` at ``write failed: <reason>``: so
+        a recorder's completeness record reaches the bag that failed too.
+
         Raises:
             BagError: Closed bag, or the result is not JSON-serialisable.
 
         """
+        if self._failed is not None:
+            if isinstance(extra, Mapping):
+                try:
+                    self._failure_info(extra)
+                    self._write_metadata_yaml(self._rosbag2_metadata(*self._on_disk))
+                except (BagError, OSError):
+                    pass
+            return
         self._check_open()
         if not isinstance(extra, Mapping):
             raise BagError(f'{self._path}: update_run_info needs a dict, got '
@@ -480,26 +566,30 @@ class BagWriter:
         """Write the last chunk, the metadata, the MCAP summary and metadata.yaml; idempotent.
 
         Raises:
-            BagError: If writing fails (the bag then lacks its summary or metadata.yaml,
-                and reads like one of a killed writer).
+            BagWriteError: If writing fails (see the module docstring: the bag keeps its
+                complete chunks and gets a metadata.yaml saying why it ended).
+            BagError: Another failure (the bag then reads like one of a killed writer).
 
         """
         if self._closed:
             return
-        if not self._info_written:
-            self._write_run_info(0)
+        bag_faults.release_reserve(self._path)  # its room is for the summary and metadata
+        with self._io():
+            if not self._info_written:
+                self._write_run_info(0)
+            self._flush()
         self._closed = True
         try:
-            self._flush()
             metadata = self._rosbag2_metadata()
             self._mcap.add_metadata('rosbag2', {'serialized_metadata': _dump_yaml(metadata)})
             self._mcap.finish()
+            self._file.flush()
+            self._file_end = self._file.tell()  # a finished file: nothing to cut back
             self._file.close()
-            tmp = self._path / 'metadata.yaml.tmp'
-            tmp.write_text(_dump_yaml({'rosbag2_bagfile_information': metadata}),
-                           encoding='utf-8')
-            tmp.replace(self._path / 'metadata.yaml')
-        except Exception as err:  # noqa: BLE001 (OSError, mcap errors)
+            self._write_metadata_yaml(metadata)
+        except OSError as err:
+            self._fail(err)
+        except Exception as err:  # noqa: BLE001 (mcap errors)
             raise BagError(f'{self._path}: closing the bag failed: {err}') from None
         finally:
             self._file.close()
@@ -517,6 +607,62 @@ class BagWriter:
     def _check_open(self) -> None:
         if self._closed:
             raise BagError(f'{self._path}: the bag is closed')
+
+    @contextlib.contextmanager
+    def _io(self) -> Iterator[None]:
+        """Turn an OSError of the block into the writer's one `BagWriteError`."""
+        try:
+            yield
+        except OSError as err:
+            self._fail(err)
+
+    def _fail(self, err: OSError) -> NoReturn:
+        """Close the failed writer; keep its complete chunks; say why in metadata.yaml."""
+        self._failed = reason = str(err)
+        self._closed = True
+        try:
+            self._file.close()  # its buffered rest fails again; the descriptor is closed
+        except OSError:
+            pass
+        mcap = self._path / self._mcap_name
+        counts, t_min, t_max = self._on_disk
+        kept = sum(counts.values())
+        try:
+            if mcap.stat().st_size > self._file_end:  # back to its last complete chunk
+                os.truncate(mcap, self._file_end)
+        except OSError as cut_err:
+            reason_cut = f'; cutting the .mcap back to its last chunk failed: {cut_err}'
+        else:
+            reason_cut = ''
+        bag_faults.release_reserve(self._path)
+        self._failure_info({})
+        try:
+            self._write_metadata_yaml(self._rosbag2_metadata(counts, t_min, t_max))
+            meta = 'metadata.yaml says why'
+        except OSError as meta_err:
+            meta = f'metadata.yaml could not be written either ({meta_err})'
+        raise BagWriteError(
+            f'{self._path}: writing the bag failed ({reason}); recording stopped. It keeps '
+            f'the {kept} messages of its complete chunks' + (
+                '' if t_min is None else f' (the first {(t_max - t_min) * 1e-9:.3f} s of '
+                'log time)')
+            + f'{reason_cut}; {meta}') from None
+
+    def _failure_info(self, extra: Mapping[str, Any]) -> None:
+        """Merge `extra` into the run description; completeness says the write failed."""
+        info = json.loads(self._info_json)
+        info.update(extra)
+        before = info.get('completeness')
+        info['completeness'] = {'final_step': None, 'expected_steps': None, 'missed': {},
+                                **(before if isinstance(before, dict) else {}),
+                                'ended': f'write failed: {self._failed}'}
+        self._info_json = encode_run_info(info)
+
+    def _write_metadata_yaml(self, metadata: dict[str, Any]) -> None:
+        tmp = self._path / 'metadata.yaml.tmp'
+        tmp.write_text(_dump_yaml({'rosbag2_bagfile_information': metadata}),
+                       encoding='utf-8')
+        tmp.replace(self._path / 'metadata.yaml')
 
     def _write_run_info(self, t_ns: int) -> None:
         self._info_written = True
@@ -553,31 +699,39 @@ class BagWriter:
         self._file_end = self._file.tell()
         self._flushed = self._written
         self._chunk_t0 = None
+        self._on_disk = (dict(self._counts), self._t_min, self._t_max)
 
-    def _rosbag2_metadata(self) -> dict[str, Any]:
-        """Return the bag's rosbag2 metadata (version 9), as metadata.yaml holds it."""
-        start = 0 if self._t_min is None else self._t_min
-        duration = {'nanoseconds': self._t_max - start}
+    def _rosbag2_metadata(self, counts: Mapping[str, int] | None = None,
+                          t_min: int | None = None, t_max: int = 0) -> dict[str, Any]:
+        """Return the bag's rosbag2 metadata (version 9), as metadata.yaml holds it.
+
+        Of every message written, or (after a failure) of those `counts` on disk.
+        """
+        if counts is None:
+            counts, t_min, t_max = self._counts, self._t_min, self._t_max
+        start = 0 if t_min is None else t_min
+        duration = {'nanoseconds': t_max - start}
         starting_time = {'nanoseconds_since_epoch': start}
+        total = sum(counts.values())
         return {
             'version': _ROSBAG2_VERSION,
             'storage_identifier': 'mcap',
             'duration': duration,
             'starting_time': starting_time,
-            'message_count': self._written,
+            'message_count': total,
             'topics_with_message_count': [
                 {'topic_metadata': {'name': name,
                                     'type': topic.msgtype,
                                     'serialization_format': _SERIALIZATION_FORMAT,
                                     'offered_qos_profiles': topic.qos_profiles,
                                     'type_description_hash': topic.type_hash},
-                 'message_count': self._counts[name]}
+                 'message_count': counts.get(name, 0)}
                 for name, topic in self._topics.items()],
             'compression_format': '',
             'compression_mode': '',
             'relative_file_paths': [self._mcap_name],
             'files': [{'path': self._mcap_name, 'starting_time': starting_time,
-                       'duration': duration, 'message_count': self._written}],
+                       'duration': duration, 'message_count': total}],
             'custom_data': {CUSTOM_DATA_KEY: self._info_json, FORMAT_KEY: BAG_FORMAT},
             'ros_distro': _ROS_DISTRO,
         }
@@ -606,6 +760,8 @@ class _Source:
     custom_data: Mapping[str, str]
     messages: list[RawMessage]
     deserialize: Callable[[bytes, str], Any]
+    damage: tuple[str, ...]
+    lost: tuple[LostChunk, ...]
 
 
 def _natural_key(path: Path) -> list[Any]:
@@ -636,56 +792,22 @@ def _read_with_rosbags(paths: list[Path]) -> tuple[list[RawMessage], Callable]:
     return msgs, store.deserialize_cdr
 
 
-def _read_with_stream(path: Path) -> tuple[list[RawMessage], Callable, bool, str]:
-    """Read an .mcap record by record; return (messages, deserialize, complete, note)."""
-    from mcap.exceptions import EndOfFile, InvalidMagic
-    from mcap.records import Channel, Footer, Message, Schema
-    from mcap.stream_reader import StreamReader
-
-    schemas: dict[int, Any] = {}
-    channels: dict[int, Any] = {}
-    msgs: list[RawMessage] = []
-    complete = False
-    note = ''
-    size = path.stat().st_size
-    with path.open('rb') as stream:
-        try:
-            for record in StreamReader(stream, record_size_limit=size + 1).records:
-                if isinstance(record, Message):
-                    chan = channels.get(record.channel_id)
-                    if chan is None:
-                        continue
-                    schema = schemas.get(chan.schema_id)
-                    msgtype = schema.name if schema is not None else ''
-                    msgs.append(RawMessage(chan.topic, msgtype, int(record.log_time),
-                                           bytes(record.data)))
-                elif isinstance(record, Schema):
-                    schemas[record.id] = record
-                elif isinstance(record, Channel):
-                    channels[record.id] = record
-                elif isinstance(record, Footer):
-                    complete = True
-        except EndOfFile:
-            note = f'it ends after {size} bytes, in the middle of a record'
-        except InvalidMagic as err:
-            if not schemas and not channels:
-                raise ValueError(f'bad MCAP magic: {err}') from None
-            note = f'bad magic at the end ({err})'
-        except Exception as err:  # noqa: BLE001 (corrupt record: keep what came before)
-            note = f'a record is corrupt ({type(err).__name__}: {err})'
+def _read_with_scan(path: Path) -> tuple[list[RawMessage], Callable, Any]:
+    """Read an .mcap chunk by chunk (`bag_faults.scan_mcap`); return (messages, deser, scan)."""
+    scan = bag_faults.scan_mcap(path)
+    msgs = [RawMessage(*m) for m in scan.messages]
     # Decode with the definitions stored in the file; fall back to the local ones.
     store = get_typestore(Stores.EMPTY)
     try:
         types: dict[str, Any] = {}
-        for schema in schemas.values():
+        for schema in scan.schemas.values():
             if schema.encoding != 'ros2msg':
                 raise ValueError(f'schema encoding {schema.encoding!r}')
             types.update(get_types_from_msg(schema.data.decode('utf-8'), schema.name))
         store.register(types)
-    except Exception as err:  # noqa: BLE001
+    except Exception:  # noqa: BLE001 (damaged or foreign definitions)
         store = make_typestore()
-        note += f'; its message definitions were not usable ({err}), used the local ones'
-    return msgs, store.deserialize_cdr, complete, note
+    return msgs, store.deserialize_cdr, scan
 
 
 def _open_source(path: Path) -> _Source:
@@ -712,22 +834,21 @@ def _open_source(path: Path) -> _Source:
         custom, problem = _custom_data(path)
         try:
             msgs, deser = _read_with_rosbags([path])
-            return _Source('rosbag2', True, (), custom, msgs, deser)
+            return _Source('rosbag2', True, (), custom, msgs, deser, (), ())
         except Exception as err:  # noqa: BLE001 (rosbags errors, OSError, ...)
             reason = f'rosbags cannot read it ({type(err).__name__}: {err})'
             if problem:
                 reason = problem
             if not mcaps:
                 raise BagError(f'{path}: {reason}, and it holds no .mcap file') from None
-            warnings.append(f'{path}: {reason}; reading the .mcap record by record')
-    else:
-        where = path if path.is_dir() else path.parent
-        if path.is_dir():
-            warnings.append(f'{where}: metadata.yaml is missing (the writer did not close '
-                            'the bag); reading the .mcap file directly')
+            warnings.append(f'{path}: {reason}; reading the .mcap chunk by chunk')
+    elif path.is_dir():
+        warnings.append(f'{path}: metadata.yaml is missing (the writer did not close '
+                        'the bag); reading the .mcap file directly')
     msgs_all: list[RawMessage] = []
     deser_all: Callable | None = None
-    complete_all = True
+    damage: list[str] = []
+    lost_all: list[LostChunk] = []
     kind = 'mcap'
     for mcap in mcaps:
         if not has_meta:
@@ -736,26 +857,35 @@ def _open_source(path: Path) -> _Source:
                 msgs_all.extend(msgs)
                 deser_all = deser_all or deser
                 continue
-            except Exception:  # noqa: BLE001 (no summary: truncated)
+            except Exception:  # noqa: BLE001 (no summary, or a bad chunk)
                 pass
-        kind = 'mcap-stream'
         try:
-            msgs, deser, complete, note = _read_with_stream(mcap)
+            msgs, deser, scan = _read_with_scan(mcap)
         except Exception as err:  # noqa: BLE001 (e.g. not an MCAP file at all)
             raise BagError(f'{mcap}: not a readable MCAP file '
                            f'({type(err).__name__}: {err})') from None
         msgs_all.extend(msgs)
         deser_all = deser_all or deser
-        if not complete:
-            complete_all = False
+        kind = kind if scan.indexed else 'mcap-stream'
+        t0 = scan.start_ns or 0
+        for lost in scan.lost:
+            damage.append(f'{mcap.name}: {lost.describe(t0)}')
+            warnings.append(f'{mcap}: {lost.describe(t0)}')
+        lost_all.extend(scan.lost)
+        if scan.cut or not scan.finished:
+            end = max((m.t_ns for m in msgs), default=None)
+            upto = '' if end is None else f' up to log time {(end - t0) * 1e-9:.3f} s'
+            why = scan.cut or 'it ends before its summary and footer'
+            damage.append(f'{mcap.name} is cut short ({why}): what came after log time '
+                          f'{0.0 if end is None else (end - t0) * 1e-9:.3f} s is lost')
             warnings.append(
-                f'{mcap}: truncated (no MCAP summary: the writer was probably killed); '
-                f'{note or "it ends before the footer"}; recovered {len(msgs)} messages '
-                'up to the cut')
+                f'{mcap}: truncated, the writer did not finish it: {why}; recovered '
+                f'{len(msgs)} messages{upto} (from its complete chunks)')
     if deser_all is None:
         deser_all = make_typestore().deserialize_cdr
     msgs_all.sort(key=lambda m: m.t_ns)
-    return _Source(kind, complete_all, tuple(warnings), custom, msgs_all, deser_all)
+    return _Source(kind, not damage, tuple(warnings), custom, msgs_all, deser_all,
+                   tuple(damage), tuple(lost_all))
 
 
 def iter_raw_messages(path: str | Path) -> tuple[list[RawMessage], tuple[str, ...]]:
@@ -868,11 +998,17 @@ class RunData:
         metrics: The /swarm/metrics series.
         mode_counts: Robot index -> number of /<prefix>_<i>/mode messages.
         topic_counts: Topic -> number of messages read.
-        source: 'rosbag2' (complete bag), 'mcap' (.mcap read without metadata.yaml) or
-            'mcap-stream' (record by record, truncated or corrupt file).
-        complete: False if part of the bag could not be read.
+        source: 'rosbag2' (complete bag), 'mcap' (.mcap read through its summary,
+            chunk by chunk: without metadata.yaml, or where rosbags failed) or
+            'mcap-stream' (record by record: a file without summary, e.g. cut).
+        complete: False if part of the bag could not be read (see `damage`).
         warnings: One line per problem found (missing metadata, truncation, incomplete
             stamps, ...); empty for a clean bag.
+        completeness: The recorder's completeness record (``run_info["completeness"]``,
+            see `bag_faults`), or None if the bag has none.
+        damage: What was lost on reading, one phrase each: lost chunks (with their
+            time ranges), a cut file, topics of the wrong type.
+        lost_chunks: The chunks that could not be read.
 
     """
 
@@ -891,6 +1027,20 @@ class RunData:
     source: str
     complete: bool
     warnings: tuple[str, ...]
+    completeness: dict[str, Any] | None = None
+    damage: tuple[str, ...] = ()
+    lost_chunks: tuple[LostChunk, ...] = ()
+
+    @property
+    def status(self) -> BagStatus:
+        """Return whether the bag holds the whole run, and what it misses (`bag_faults`).
+
+        ``status.complete`` is False for a bag with missed steps, lost chunks, a cut
+        file, a topic of the wrong type or no sample; ``status.state`` is 'unknown' for
+        a sound bag without a completeness record; ``status.describe()`` is one line.
+        """
+        samples = len(self.metrics) or int(self.poses.shape[0])
+        return bag_faults.bag_status(self.completeness, self.damage, samples)
 
     @property
     def strategy(self) -> str:
@@ -919,16 +1069,14 @@ def _pose_topic_indices(topic_types: Mapping[str, str], prefix: str,
     out = {}
     for topic, msgtype in topic_types.items():
         match = _POSE_TOPIC_RE.match(topic)
-        if (match and (match.group(1) or '/') == namespace and match.group(2) == prefix
-                and msgtype == topics.POSE_TYPE):
+        if match and (match.group(1) or '/') == namespace and match.group(2) == prefix:
             out[topic] = int(match.group(3))
     return out
 
 
 def _guess(topic_types: Mapping[str, str], group: int) -> str | None:
     """Return the one namespace (group 1) or prefix (group 2) of the pose topics, or None."""
-    found = {m.group(group) or '/' for t, ty in topic_types.items()
-             if (m := _POSE_TOPIC_RE.match(t)) and ty == topics.POSE_TYPE}
+    found = {m.group(group) or '/' for t in topic_types if (m := _POSE_TOPIC_RE.match(t))}
     return found.pop() if len(found) == 1 else None
 
 
@@ -1091,7 +1239,7 @@ def _poses(msgs_by_robot: dict[int, list[RawMessage]], frames: list[RawMessage],
     for index, msgs in ({} if frames else msgs_by_robot).items():
         for m in msgs:
             try:
-                stamp, row = pose_row(m.data)
+                stamp, row = POSE_ROW_DECODERS[m.msgtype](m.data)
             except ValueError as err:
                 if str(err).startswith(('not a CDR', 'truncated CDR')):
                     bad += 1
@@ -1134,11 +1282,14 @@ def _poses(msgs_by_robot: dict[int, list[RawMessage]], frames: list[RawMessage],
 def read_run(path: str | Path) -> RunData:
     """Read one run's bag into arrays.
 
-    A complete rosbag2 bag is read with rosbags' AnyReader. Without metadata.yaml, the
-    .mcap file is read directly; if it is cut short (killed writer) or corrupt, it is
-    read record by record with mcap's StreamReader until the cut, and the message
-    definitions stored in the file decode it. Every such fallback, and every incomplete
-    or undecodable part, adds a line to ``RunData.warnings``.
+    A complete rosbag2 bag is read with rosbags' AnyReader. Without metadata.yaml, or
+    where rosbags fails, the .mcap file is read chunk by chunk with the mcap library
+    (`bag_faults.scan_mcap`): a chunk failing its CRC check is skipped alone, a cut
+    file is read up to the cut, and the message definitions stored in the file decode
+    it. A topic of the wrong type (e.g. /swarm/metrics as a String) is left out. Every
+    such fallback, loss, and every incomplete or undecodable part, adds a line to
+    ``RunData.warnings``; what was lost is in ``RunData.damage``, and
+    ``RunData.status`` says whether the bag holds the whole run.
 
     Args:
         path: Bag directory (or its .mcap file).
@@ -1155,12 +1306,12 @@ def read_run(path: str | Path) -> RunData:
     source = _open_source(path)
     warnings = list(source.warnings)
     msgs = source.messages
+    lost = '' if source.complete else f' ({"; ".join(source.damage)})'
     if not msgs:
-        raise BagError(f'{path}: the bag holds no messages'
-                       + ('' if source.complete else ' (truncated before the first chunk)'))
+        raise BagError(f'{path}: the bag holds no messages{lost}')
     if all(m.topic == RUN_INFO_TOPIC for m in msgs):
-        raise BagError(f'{path}: the bag holds no messages besides its run description'
-                       + ('' if source.complete else ' (truncated after it)'))
+        raise BagError(f'{path}: the bag holds no messages besides its run '
+                       f'description{lost}')
     topic_types: dict[str, str] = {}
     topic_counts: dict[str, int] = {}
     for m in msgs:
@@ -1179,6 +1330,9 @@ def read_run(path: str | Path) -> RunData:
         if not _pose_topic_indices(topic_types, prefix, namespace):
             prefix = _guess(topic_types, 2) or prefix
     pose_topics = _pose_topic_indices(topic_types, prefix, namespace)
+    msgs, mistyped = bag_faults.drop_mistyped(
+        msgs, _expected_types(names, pose_topics, namespace), warnings, path)
+    damage = list(source.damage) + mistyped
     swarm_topics = [t for t in topic_types
                     if t.startswith(topics.qualify('swarm/', namespace))]
     if not swarm_topics and not pose_topics:
@@ -1216,7 +1370,8 @@ def read_run(path: str | Path) -> RunData:
             mode_index = topics.robot_index(m.topic, prefix, namespace)
             if mode_index is not None and m.topic.endswith('/mode') and mode_index < n:
                 mode_counts[mode_index] += 1
-    missing = [i for i in range(n) if not by_robot[i]]
+    missing = [i for i in range(n) if not by_robot[i] and all(
+        not m.startswith(f'{t} ') for m in mistyped for t, j in pose_topics.items() if j == i)]
     if missing and n and topics.qualify(topics.POSES_TOPIC, namespace) not in topic_types:
         warnings.append(f'{path}: no pose message at all for robot(s) '
                         f'{", ".join(map(str, missing[:10]))}')
@@ -1229,7 +1384,21 @@ def read_run(path: str | Path) -> RunData:
         path=path, run_info=run_info, num_robots=n, robot_prefix=prefix, namespace=namespace,
         pose_stamps_ns=stamps, t=stamps * 1e-9, poses=poses, switching=switching,
         metrics=metrics, mode_counts=mode_counts, topic_counts=topic_counts,
-        source=source.kind, complete=source.complete, warnings=tuple(warnings))
+        source=source.kind, complete=not damage, warnings=tuple(warnings),
+        completeness=run_info.get('completeness'), damage=tuple(damage),
+        lost_chunks=source.lost)
+
+
+def _expected_types(names: Mapping[str, str], pose_topics: Mapping[str, int],
+                    namespace: str) -> dict[str, tuple[str, ...]]:
+    """Return topic -> the types the reader can use, for every topic it reads."""
+    expected = {RUN_INFO_TOPIC: (RUN_INFO_TYPE,),
+                names[topics.SIMULATOR_INFO_TOPIC]: (topics.SIMULATOR_INFO_TYPE,),
+                names[topics.SWITCHING_STRING_TOPIC]: (topics.SWITCHING_STRING_TYPE,),
+                names[topics.METRICS_TOPIC]: (topics.METRICS_TYPE,),
+                topics.qualify(topics.POSES_TOPIC, namespace): (topics.POSES_TYPE,)}
+    expected.update((t, tuple(POSE_ROW_DECODERS)) for t in pose_topics)
+    return expected
 
 
 def iter_bag_topics(messages: Iterable[RawMessage]) -> Iterator[tuple[str, str]]:

@@ -61,7 +61,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Bool, String
-from swarm_clf_controller.bag_io import BagWriter
+from swarm_clf_controller.bag_io import BagError, BagWriteError, BagWriter
 from swarm_core.clocked import clocked_poses, LatestPoses, SentBits
 from swarm_core.completeness import completeness, RunExtent, StepTally
 from swarm_core.geometry import poses_from_fields
@@ -190,6 +190,7 @@ class MetricsNode(Node):
         self._tallies: dict[str, StepTally] = {}
         self._end_due: float | None = None
         self._plant_gone: float | None = None
+        self._plant_seen = False
         #: The completeness record of the bag, once its run ended.
         self.completeness: dict | None = None
         self.done = False
@@ -204,9 +205,15 @@ class MetricsNode(Node):
             self.get_logger().warn(f'{path} exists (a bag is never overwritten): recording '
                                    f'to {free}')
         self.bag_path = free
-        self.bag = BagWriter(free, run_info=self.run_info())
-        for topic, msgtype, qos in self._recorded:
-            self.bag.add_topic(topic, msgtype, offered_qos_profiles=rosbag2_offered_qos(qos))
+        try:
+            self.bag = BagWriter(free, run_info=self.run_info())
+            for topic, msgtype, qos in self._recorded:
+                self.bag.add_topic(topic, msgtype,
+                                   offered_qos_profiles=rosbag2_offered_qos(qos))
+        except BagError as exc:  # e.g. a full disk: no bag, but the metrics go on
+            self.get_logger().error(f'cannot record to {free}: {exc}; metrics go on being '
+                                    'published')
+            self.bag = None
 
     def _new_run(self, why: str) -> None:
         """Close the run's bag and begin the next run, in a bag of its own."""
@@ -248,7 +255,11 @@ class MetricsNode(Node):
         name = self.resolve_topic_name(topic)
         self._recorded.append((name, msgtype, qos))
         if self.bag is not None:
-            self.bag.add_topic(name, msgtype, offered_qos_profiles=rosbag2_offered_qos(qos))
+            try:
+                self.bag.add_topic(name, msgtype,
+                                   offered_qos_profiles=rosbag2_offered_qos(qos))
+            except BagWriteError as exc:
+                self._write_failed(exc)
         msg_class = {topics.POSE_TYPE: PoseStamped, topics.MODE_TYPE: Bool,
                      'nav_msgs/msg/Odometry': self._pose_class,
                      topics.POSES_TYPE: PoseArray, topics.MODES_TYPE: ModeFrame,
@@ -267,7 +278,7 @@ class MetricsNode(Node):
                 except Exception as exc:  # noqa: BLE001 - a foreign payload must not kill us
                     self.get_logger().warn(f'undecodable message on {topic}: {exc!r}',
                                            throttle_duration_sec=2.0)
-            if per_step and (stamp is not None or handler is None):
+            if per_step and (stamp is not None or handler is None) and self._tallying:
                 self._tally(name, stamp)
             if self.bag is not None:
                 self._record(name, stamp, self.get_clock().now().nanoseconds, bytes(data))
@@ -295,7 +306,22 @@ class MetricsNode(Node):
         else:
             t_ns = max(0, stamp)
             self.last_stamp_ns = max(self.last_stamp_ns, t_ns)
-        self.bag.write(topic, t_ns, data)
+        try:
+            self.bag.write(topic, t_ns, data)
+        except BagWriteError as exc:
+            self._write_failed(exc)
+
+    @property
+    def _tallying(self) -> bool:
+        """Whether what arrives counts as recorded: not once the bag failed to write."""
+        return self.bag is None or not self.bag.failed
+
+    def _write_failed(self, exc: BagWriteError) -> None:
+        """Stop recording with one clear error; the metrics go on being published."""
+        self.get_logger().error(
+            f'recording stopped: {exc}. {self.bag_path} keeps what was written up to its '
+            'last complete chunk, its metadata.yaml says why it ended, and /swarm/metrics '
+            'goes on being published')
 
     def _release(self) -> None:
         """Complete the run record, then write what was held."""
@@ -424,8 +450,14 @@ class MetricsNode(Node):
     def _check_end(self) -> None:
         """Close the bag and finish once the run's last step is in, or end_timeout after."""
         extent = self.extent
-        if (self.done or not self._values['exit_at_end'] or extent is None
-                or extent.final_step is None):
+        if self.done or not self._values['exit_at_end']:
+            return
+        plant_there = self.count_publishers(self._plant_topic) > 0
+        self._plant_seen |= plant_there
+        if extent is None and self._plant_seen and not plant_there:
+            self._plant_left(None)  # gone before its description reached the recorder
+            return
+        if extent is None or extent.final_step is None:
             return
         expected = extent.expected_steps
         tallies = [self._tallies.get(topic) for topic in self._per_step]
@@ -438,17 +470,28 @@ class MetricsNode(Node):
         if self._end_due is not None and now - self._end_due > self._values['end_timeout']:
             self._finish('complete')
             return
-        # A plant that is gone before its last step (killed, crashed): the run is over.
-        if self.count_publishers(self._plant_topic) == 0:
-            if self._plant_gone is None:
-                self._plant_gone = now
-            elif now - self._plant_gone > self._values['end_timeout']:
-                self.get_logger().error(
-                    f'the plant left before the last step {extent.final_step}: no publisher '
-                    f'on {self._plant_topic} for {self._values["end_timeout"]} s')
-                self._finish('the plant stopped before its last step')
-        else:
+        self._plant_left(extent.final_step if not plant_there else -1)
+
+    def _plant_left(self, final_step: int | None) -> None:
+        """End the run once the plant is gone (killed, crashed) for end_timeout.
+
+        Args:
+            final_step: The run's last step, None if the run's description never came, or
+                -1 while the plant is there.
+
+        """
+        now = time.monotonic()
+        if final_step == -1:
             self._plant_gone = None
+            return
+        if self._plant_gone is None:
+            self._plant_gone = now
+        elif now - self._plant_gone > self._values['end_timeout']:
+            before = 'its last step' if final_step is None else f'the last step {final_step}'
+            self.get_logger().error(
+                f'the plant left before {before}: no publisher on {self._plant_topic} for '
+                f'{self._values["end_timeout"]} s')
+            self._finish('the plant stopped before its last step')
 
     def _end_is_due(self, extent: RunExtent, tallies: list) -> bool:
         """Return whether the run's last step should be in by now."""
@@ -604,7 +647,7 @@ class MetricsNode(Node):
             self._record(self._metrics_name, stamp_ns, self.get_clock().now().nanoseconds,
                          data)
             self.bag_metrics += 1
-        if self._metrics_name in self._per_step:
+        if self._metrics_name in self._per_step and self._tallying:
             self._tally(self._metrics_name, stamp_ns)
         self.metrics_count += 1
         self.last_metrics = msg
@@ -620,6 +663,8 @@ class MetricsNode(Node):
         """
         if self.completeness is not None:
             return
+        if self.bag is not None and self.bag.failed:
+            ended = f'write failed: {self.bag.failed}'
         record = self._completeness(ended)
         self.completeness = record
         if record['missed']:
@@ -632,11 +677,17 @@ class MetricsNode(Node):
             self.get_logger().info(
                 f'every topic holds all {record["expected_steps"]} steps of the run')
         if self.bag is not None:
-            self._release()
-            self.bag.update_run_info({'completeness': record})
-            self.bag.close()
-            self.get_logger().info(
-                f'bag closed: {self.bag_path} ({self.bag_metrics} metrics messages)')
+            try:
+                self._release()
+                self.bag.update_run_info({'completeness': record})
+                failed = self.bag.failed
+                self.bag.close()
+            except BagWriteError as exc:
+                self._write_failed(exc)
+                failed = True
+            if not failed:
+                self.get_logger().info(
+                    f'bag closed: {self.bag_path} ({self.bag_metrics} metrics messages)')
             self.bag = None
 
 

@@ -210,7 +210,7 @@ def test_summary_of_a_directory(tmp_path):
 
     doc = _strict_json(analysis.write_summary_json(summary, tmp_path / 's.json').read_text())
     assert doc['schema'] == analysis.SUMMARY_SCHEMA
-    assert set(doc) == {'schema', 'groups', 'runs', 'errors'}
+    assert set(doc) == {'schema', 'groups', 'runs', 'errors', 'refused'}
     group = doc['groups'][0]
     assert set(group['delta']) == {'mean', 'min', 'max', 'std'}
     assert group['delta']['mean'] == pytest.approx(np.mean(finals))

@@ -54,7 +54,7 @@ def test_help(capsys):
     status, out, _ = _run(capsys, '--help')
     assert status == 0
     for option in ('BAG_OR_DIR', '--out', '--figures', '--csv', '--json', '--run-index',
-                   'exit status'):
+                   '--accept-incomplete', 'exit status', '4\nwhen a bag is incomplete'):
         assert option in out
 
 
@@ -134,11 +134,14 @@ def test_damaged_bags_are_analysed_as_far_as_readable(tmp_path, capsys):
         f.truncate(mcap.stat().st_size // 2)
     (cut / 'metadata.yaml').unlink()
     status, out, err = _run(capsys, cut)
-    assert status == 0
-    assert '(1 incomplete' in out and 'INCOMPLETE bag' in out
+    assert status == 4  # an incomplete bag
+    assert '(1 incomplete' in out and 'INCOMPLETE bag: cut.mcap is cut short' in out
     assert 'metadata.yaml is missing' in err and 'truncated' in err
     assert all(line.startswith('swarm_analyze: ') for line in err.splitlines())
+    assert _run(capsys, cut, '--accept-incomplete')[0] == 0
     status, _, _ = _run(capsys, cut, '--strict')
+    assert status == 4
+    status, _, _ = _run(capsys, cut, '--strict', '--accept-incomplete')
     assert status == 3
 
 

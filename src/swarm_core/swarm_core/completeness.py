@@ -130,6 +130,21 @@ def step_ranges(flat: list[int]) -> list[list[int]]:
     return [[flat[i], flat[i + 1]] for i in range(0, len(flat), 2)]
 
 
+def _sized(steps: list[int], count: int, last: int) -> list[int]:
+    """Return the one range of missed steps resized to the exact `count` missed.
+
+    In realtime the ends of a gap are estimated from stamps (a late timer makes steps
+    longer than T), but when it is the only gap its size is exact: the steps published
+    less those recorded. A gap at the start or the end keeps that end.
+    """
+    a, b = steps
+    if a == 0:
+        return [0, count - 1]
+    if b == last:
+        return [last - count + 1, last]
+    return [a, min(last, a + count - 1)]
+
+
 def completeness(extent: RunExtent | None, tallies: dict[str, StepTally], *,
                  ended: str) -> dict[str, Any]:
     """Return the bag's completeness record (JSON-serialisable).
@@ -152,9 +167,11 @@ def completeness(extent: RunExtent | None, tallies: dict[str, StepTally], *,
     if expected is not None:
         for topic, tally in sorted(tallies.items()):
             if tally.count < expected:
+                steps = step_ranges(tally.missed_steps(extent))
+                if not extent.lockstep and len(steps) == 1:
+                    steps = [_sized(steps[0], expected - tally.count, expected - 1)]
                 missed[topic] = {
-                    'expected': expected, 'recorded': tally.count,
-                    'steps': step_ranges(tally.missed_steps(extent)),
+                    'expected': expected, 'recorded': tally.count, 'steps': steps,
                     'estimated': not extent.lockstep,
                 }
     if ended == 'complete' and missed:

@@ -99,3 +99,15 @@ def test_the_steps_the_plant_published_bound_the_expected_ones():
     assert extent.expected_steps == 7
     record = completeness(extent, {'/a': _tally(range(7))}, ended='complete')
     assert record['ended'] == 'complete'
+
+
+def test_realtime_sizes_a_lone_gap_by_the_exact_count():
+    # A late timer stretches the steps: stamps 1.2 T apart, so the stamps alone would put
+    # the first recorded step (40) at 48; the count says 40 steps were missed.
+    first = 5_000_000_000
+    extent = RunExtent(period_ns=T_NS, final_step=99, first_stamp_ns=first, lockstep=False)
+    tally = StepTally(T_NS)
+    for k in range(40, 100):
+        tally.add(first + int(k * 1.2 * T_NS))
+    miss = completeness(extent, {'/a': tally}, ended='complete')['missed']['/a']
+    assert miss['steps'] == [[0, 39]] and miss['recorded'] == 60 and miss['estimated']
