@@ -30,6 +30,13 @@ before the compiled kernels) on the same inputs in the same run:
 4. The metrics: compute_metrics and each of its parts at the same N.
 5. The compiled code: first call in a fresh process with an empty numba cache (the
    compile) and with the cache this run left (the load).
+6. Issue 23 at N = 1000 (the variants timed in turn within each repeat, see
+   `interleaved`): clf_ca with and without the collision shield, and with the
+   shield before issue 23 (one demotion per round, every pair rescanned; kept as the
+   oracle `reference_shield` of src/swarm_core/test/test_shield_reference.py), and
+   clf_predictive with the NumPy search against the compiled one, on the uniformly
+   random start (`arena_for(1000)`, seed 909090, no spacing), the packed cluster of
+   section 3 (spacing d_bar) and a tighter one (spacing d_safe); with a final JSON line.
 
 The machine is shared: the load averages are printed at the start, after each section
 and at the end; compare ratios within a run rather than times across runs.
@@ -39,6 +46,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import json
 import os
 from pathlib import Path
 import subprocess
@@ -59,8 +67,12 @@ except ImportError:  # not installed/sourced: use the sources of this checkout
 from bench_core import fmt_time, machine_lines, measure, poses_at_paper_density  # noqa: E402
 import numba  # noqa: E402
 from swarm_core import kernels, metrics, treecode  # noqa: E402
+from swarm_core.dynamics import step_unchecked  # noqa: E402
+from swarm_core.initial import arena_for, random_poses  # noqa: E402
 from swarm_core.laws import AUTO_MIN_N, collision_avoidance_law, finish  # noqa: E402
 from swarm_core.params import SwarmParams, validate_poses  # noqa: E402
+from swarm_core.predictive import predictive_law  # noqa: E402
+from swarm_core.predictive_kernels import descend  # noqa: E402
 from swarm_core.shield import shield  # noqa: E402
 from swarm_core.strategies import decide  # noqa: E402
 
@@ -78,6 +90,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help='timed repeats per measurement; the median is reported (5)')
     parser.add_argument('--quick', action='store_true',
                         help=f'N up to {QUICK_MAX_N} only')
+    parser.add_argument('--issue23', action='store_true',
+                        help='section 6 only (the shield and clf_predictive at N = 1000)')
     args = parser.parse_args(argv)
     if args.repeats < 1:
         parser.error(f'--repeats must be >= 1, got {args.repeats}')
@@ -272,6 +286,136 @@ def bench_first_call() -> None:
           f'load avg {load()}')
 
 
+def interleaved(fns: dict, repeats: int
+                ) -> tuple[dict[str, float], dict[str, float], dict[str, object]]:
+    """Median wall and CPU time per call of each function, taking turns in each repeat.
+
+    On a shared machine the load drifts; timing the variants in turn (each repeat times
+    every function over at least 0.05 s) exposes them to the same load, so their ratios
+    hold better than those of back-to-back medians. The CPU time of the calling thread
+    (time.thread_time; the kernels run on it at N = 1000) leaves out the time the thread
+    waited for a core. Returns the wall medians, the CPU medians (s) and the last results.
+    """
+    results = {name: fn() for name, fn in fns.items()}  # warm-up
+    number = {}
+    for name, fn in fns.items():
+        tic = time.perf_counter()
+        fn()
+        number[name] = max(1, int(np.ceil(0.05 / max(time.perf_counter() - tic, 1e-7))))
+    wall: dict[str, list[float]] = {name: [] for name in fns}
+    cpu: dict[str, list[float]] = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            tic, cpu_tic = time.perf_counter(), time.thread_time()
+            for _ in range(number[name]):
+                results[name] = fn()
+            wall[name].append((time.perf_counter() - tic) / number[name])
+            cpu[name].append((time.thread_time() - cpu_tic) / number[name])
+    return ({name: float(np.median(v)) for name, v in wall.items()},
+            {name: float(np.median(v)) for name, v in cpu.items()}, results)
+
+
+def reference_shield_function():
+    """Return the shield before issue 23, from the test that keeps it as its oracle."""
+    sys.path.insert(0, str(HERE.parents[0] / 'src' / 'swarm_core' / 'test'))
+    from test_shield_reference import reference_shield
+    return reference_shield
+
+
+def issue23_states(params: SwarmParams) -> dict[str, np.ndarray]:
+    """Return the start states of section 6, N = 1000."""
+    width, height = arena_for(1000)
+    tight = packed_poses(1000, 909090, params)
+    tight[:, :2] *= params.d_safe / params.d_bar
+    return {'random': random_poses(1000, seed=909090, width=width, height=height,
+                                   min_spacing=0.0),
+            'packed': packed_poses(1000, 909090, params),
+            'packed d_safe': tight}
+
+
+def bench_issue23(params: SwarmParams, repeats: int) -> dict[str, dict[str, float]]:
+    """Section 6: the shield's cost and the compiled clf_predictive at N = 1000."""
+    print('\n6. Issue 23 at N = 1000 (median per decision): clf_ca without / with the '
+          'shield, the shield before issue 23; clf_predictive NumPy / compiled')
+    old_shield = reference_shield_function()
+
+    def old_decision(poses):
+        law = collision_avoidance_law(poses, params)
+        safe = old_shield(validate_poses(poses), law.sigma, params, priority=law.g)
+        return finish(law.g, law.v, safe.sigma, safe.demoted)
+
+    def predictive_decision(poses, kernel):
+        # As decide('clf_predictive') composes it, with the kernel of the search.
+        law = predictive_law(poses, params, kernel=kernel)
+        safe = shield(validate_poses(poses), law.sigma, params, priority=law.g)
+        return finish(law.g, law.v, safe.sigma, safe.demoted)
+
+    head = (f'{"state":>13} | {"demoted":>7} | {"ca bare":>9} | {"ca shield":>9} {"ratio":>6} | '
+            f'{"old shield":>10} {"ratio":>6} | {"pred numpy":>10} | {"pred numba":>10} '
+            f'{"ratio":>6} | {"law only":>9} | {"vs ca":>5} | same | NumPy runs')
+    print(head)
+    print('-' * len(head))
+    out: dict[str, dict[str, float]] = {}
+    for name, poses in issue23_states(params).items():
+        times, cpu, results = interleaved({
+            'ca_bare': lambda: decide('clf_ca', poses, params, shield=False),
+            'ca_shield': lambda: decide('clf_ca', poses, params),
+            'ca_old_shield': lambda: old_decision(poses),
+            'pred_numpy': lambda: predictive_decision(poses, 'numpy'),
+            'pred_numba': lambda: predictive_decision(poses, 'numba'),
+            'pred_numba_law': lambda: predictive_law(poses, params, kernel='numba'),
+        }, repeats)
+        row: dict[str, float] = dict(times)
+        row.update({f'cpu_{key}': value for key, value in cpu.items()})
+        new, old = results['ca_shield'], results['ca_old_shield']
+        ref, got = results['pred_numpy'], results['pred_numba']
+        assert np.array_equal(new.sigma, old.sigma), 'the shield changed its strings'
+        row['demoted'] = int(new.demoted.sum())
+        row['same_strings'] = bool(np.array_equal(got.sigma, ref.sigma))
+        row['numpy_runs'] = int(predictive_fallbacks(poses, params))
+        row['ca_shield_ratio'] = row['ca_shield'] / row['ca_bare']
+        row['ca_old_shield_ratio'] = row['ca_old_shield'] / row['ca_bare']
+        row['pred_speedup'] = row['pred_numpy'] / row['pred_numba']
+        row['pred_vs_ca'] = row['pred_numba'] / row['ca_bare']
+        row['cpu_ca_shield_ratio'] = cpu['ca_shield'] / cpu['ca_bare']
+        row['cpu_pred_speedup'] = cpu['pred_numpy'] / cpu['pred_numba']
+        out[name] = row
+        print(f'{name:>13} | {row["demoted"]:>7} | {fmt_time(row["ca_bare"]):>9} | '
+              f'{fmt_time(row["ca_shield"]):>9} {row["ca_shield_ratio"]:>5.2f}x | '
+              f'{fmt_time(row["ca_old_shield"]):>10} {row["ca_old_shield_ratio"]:>5.1f}x | '
+              f'{fmt_time(row["pred_numpy"]):>10} | {fmt_time(row["pred_numba"]):>10} '
+              f'{row["pred_speedup"]:>5.1f}x | {fmt_time(row["pred_numba_law"]):>9} | '
+              f'{row["pred_vs_ca"]:>4.1f}x | '
+              f'{"yes" if row["same_strings"] else "NO":>4} | {row["numpy_runs"]:>10}',
+              flush=True)
+        print(f'{"  CPU time":>13} | {"":>7} | {fmt_time(cpu["ca_bare"]):>9} | '
+              f'{fmt_time(cpu["ca_shield"]):>9} {row["cpu_ca_shield_ratio"]:>5.2f}x | '
+              f'{fmt_time(cpu["ca_old_shield"]):>10} '
+              f'{cpu["ca_old_shield"] / cpu["ca_bare"]:>5.1f}x | '
+              f'{fmt_time(cpu["pred_numpy"]):>10} | {fmt_time(cpu["pred_numba"]):>10} '
+              f'{row["cpu_pred_speedup"]:>5.1f}x | {fmt_time(cpu["pred_numba_law"]):>9} | '
+              f'{cpu["pred_numba"] / cpu["ca_bare"]:>4.1f}x |', flush=True)
+    print('Each state: wall time, then the CPU time of the thread (same calls). '
+          'ca shield ratio = with the shield / without (target <= 2); old shield ratio '
+          'likewise for the shield before issue 23; pred numba ratio = NumPy / compiled '
+          '(both with the shield, target <= 10 ms); law only = predictive_law without the '
+          'shield; vs ca = the compiled clf_predictive with the shield / clf_ca bare (a '
+          'ratio that the load affects less than the times); same = the compiled string '
+          'equals the NumPy one; NumPy runs = runs the compiled search handed to NumPy.'
+          f'\nload avg {load()}')
+    return out
+
+
+def predictive_fallbacks(poses: np.ndarray, params: SwarmParams) -> int:
+    """Count the runs of this state that the compiled predictive search hands to NumPy."""
+    law = collision_avoidance_law(poses, params)
+    stay = poses[None, :, :2].copy()
+    move = step_unchecked(poses[None], np.ones((1, len(poses)), np.bool_), params)[..., :2]
+    return int(descend(stay, move, law.sigma[None], None, start='sign', order='best',
+                       monotone=True, d_bar=params.d_bar, d_min=params.d_min,
+                       period=params.T)[2].sum())
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run every section and print the tables; return the exit code."""
     args = parse_args(argv)
@@ -290,12 +434,19 @@ def main(argv: list[str] | None = None) -> int:
           f'threads {numba.get_num_threads()}')
     print(f'settings    repeats={args.repeats}, quick={args.quick}, poses at the paper\'s '
           f'density (6 robots per 3.2 m x 2.0 m), seed 1')
-    bench_laws(sizes, params, args.repeats)
-    bench_decisions(sizes, params, args.repeats)
-    bench_agreement(sizes, params)
-    bench_metrics(sizes, params, args.repeats)
-    bench_first_call()
+    # The compiled shield demotions and predictive search too.
+    decide('clf_predictive', packed_poses(100, 0, params), params)
+    if not args.issue23:
+        bench_laws(sizes, params, args.repeats)
+        bench_decisions(sizes, params, args.repeats)
+        bench_agreement(sizes, params)
+        bench_metrics(sizes, params, args.repeats)
+        bench_first_call()
+    issue23 = bench_issue23(params, args.repeats)
     print(f'\ntotal wall time {time.perf_counter() - start:.1f} s; load avg at end {load()}')
+    print(json.dumps({'bench': 'bench_kernels', 'section': 'issue23', 'n': 1000,
+                      'repeats': args.repeats, 'load_avg_end': list(os.getloadavg()),
+                      'seconds_per_decision': issue23}))
     return 0
 
 

@@ -158,14 +158,15 @@ def test_controller_survives_rogue_input_and_a_silent_robot(context):
     harness.publish_raw(3, 1, **{'position.y': math.inf})
     harness.publish_raw(1, 1, **{'orientation.w': 2.0})
     harness.publish(1, robots=[0])
-    harness.publish_raw(0, 0)                       # backwards for robot 0
     # A robot the controller does not know.
     harness.publish_raw(N + 2, 1)
-    assert spin_until(executor, lambda: controller.rejected >= 4)
+    assert spin_until(executor, lambda: controller.rejected >= 3)
     harness.publish(1, robots=[1, 2, 3, 4, 5])
     assert spin_until(executor, lambda: len(harness.strings) == 2)
     assert harness.strings[1].stale.tolist() == []
     assert np.isfinite(harness.strings[1].g).all()
+    harness.publish_raw(0, 0)                       # backwards for robot 0
+    assert spin_until(executor, lambda: controller.rejected >= 4)
     assert spin_until(executor, lambda: f'/robot_{N + 2}/pose' in
                       controller.unknown_robot_topics, timeout=5.0)
 

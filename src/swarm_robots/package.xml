@@ -11,6 +11,7 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>swarm_core</exec_depend>
   <exec_depend>swarm_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

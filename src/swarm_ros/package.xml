@@ -3,7 +3,7 @@
 <package format="3">
   <name>swarm_ros</name>
   <version>0.1.0</version>
-  <description>ROS 2 glue shared by every swarm node: parameter specs, declare and guard, the one node entry point, the executor, named QoS profiles, topic names, message and array conversion, the graph wiring and the one parameter file.</description>
+  <description>ROS 2 glue shared by every swarm node: parameter specs, declare and guard, the one node entry point, the executor, named QoS profiles, topic names, message and array conversion, the graph wiring, the health on /diagnostics and the one parameter file.</description>
   <maintainer email="swarm-clf@example.com">swarm_clf developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -14,6 +14,7 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>swarm_interfaces</exec_depend>
   <exec_depend>swarm_core</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

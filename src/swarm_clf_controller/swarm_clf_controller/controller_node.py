@@ -28,7 +28,18 @@ strategy and publishes each robot's bit on ``<prefix>_<i>/mode`` (or all in one
   stamp their own poses; a robot whose pose is older than ``max_pose_age`` is stale.
 
 Nothing that arrives on a topic can stop it: a malformed pose is rejected with a
-warning, a robot whose pose is missing gets mode 0 and the others go on.
+warning, a robot whose pose is missing gets mode 0 and the others go on. One robot's bad
+clock costs only that robot, which the log names; a jump of the poses' time needs several
+messages that agree (`swarm_core.pose_sets`), so forged frames between a live plant's
+change nothing; and a frame of another size than num_robots is refused from its header.
+
+It never decides on old poses: when the poses are stamped in this node's own time (a
+realtime plant stamps them with its ROS time), a pose set older than ``max_pose_age`` at
+decision time is dropped, not decided on; and a frame callback first takes every frame
+queued behind it (per robot: once a set closes a period late, every queued pose) and
+decides on the newest set only. So after a stall (SIGSTOP, a long
+decision) the backlog is dropped, not replayed: the node says once when it starts
+dropping and once, with the counts, when it has caught up.
 """
 
 from __future__ import annotations
@@ -44,20 +55,24 @@ from swarm_core.clocked import clocked_poses, LatestPoses, SentBits
 from swarm_core.geometry import poses_from_fields
 from swarm_core.links import LinkConfig, Links
 from swarm_core.params import SwarmClfError, SwarmParams, validate_target
-from swarm_core.pose_sets import Offer, PoseCollector, PoseSet
+from swarm_core.pose_sets import CONFIRM_FRAMES, Offer, PoseCollector, PoseSet
 from swarm_core.shield import Bounds, validate_bounds
 from swarm_core.strategies import decide, SHIELDED
 from swarm_interfaces.msg import SwitchingString
 from swarm_ros import topics
 from swarm_ros.batched import pose_array_rows
+from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.messages import ns_from_time, time_from_ns
 from swarm_ros.node_main import run_node
 from swarm_ros.qos import DATA_QOS
 from swarm_ros.ros_params import declare, install_guard
-from swarm_ros.transport import ModeOutput, pose_subscription, subscribe_poses
+from swarm_ros.transport import ModeOutput, pose_subscription, subscribe_poses, take_queued
 from swarm_ros.wiring import node_specs, robot_params
 
 NODE_NAME = 'controller_node'
+
+#: Wall time within which a second episode of dropping old pose sets is not logged [s].
+BEHIND_LOG_PERIOD = 5.0
 
 
 def control_config(values: dict) -> tuple[SwarmParams, str, np.ndarray | None,
@@ -129,7 +144,11 @@ class ControllerNode(Node):
         msg_class, qos, self._decode = pose_subscription(self._values)
         #: decide_on clock: every T on each robot's latest pose (swarm_core.clocked).
         self.clocked = self._values['decide_on'] == 'clock'
-        self.latest = LatestPoses(n, max_ahead_ns=self.collector.max_ahead_ns)
+        # A pose stamped further ahead of this node's clock than a pose may be old is from
+        # a clock that disagrees: refused, so it never holds its robot's slot as fresh.
+        self.latest = LatestPoses(
+            n, max_ahead_ns=min(self.collector.max_ahead_ns,
+                                int(round(self._values['max_pose_age'] * 1e9))))
         #: Imperfect links (delay, loss, noise per direction), or None (swarm_core.links).
         self._link_config = link_config(self._values)
         self.links = (None if self._link_config is None else
@@ -141,6 +160,16 @@ class ControllerNode(Node):
             SwitchingString, topics.SWITCHING_STRING_TOPIC, DATA_QOS)
         self._subs = subscribe_poses(self, n, prefix, transport, self._on_pose,
                                      self._on_pose_frame, qos=qos, msg_class=msg_class)
+        self._frame_sub = self._subs[-1] if topics.batched(transport) else None
+        self._robot_subs = [] if topics.batched(transport) else self._subs[:n]
+        #: Whether the poses are stamped in this node's time (see `_is_old`).
+        self._stamps_in_clock = False
+        #: Pose sets dropped as old or superseded in a backlog, in all and since behind.
+        self.dropped = 0
+        self._behind: dict | None = None
+        self._behind_logged = -BEHIND_LOG_PERIOD
+        #: Episodes of dropping not reported, and the sets they dropped.
+        self._quiet_behind = [0, 0]
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.clocked:
             # The poses' time: ROS time (wall time, or /clock with use_sim_time).
@@ -152,6 +181,10 @@ class ControllerNode(Node):
         self._stats_timer = self.create_timer(self._values['stats_period'], self._log_stats,
                                               clock=steady)
         self._known_unknown: set[str] = set()
+        # Health on /diagnostics: each decision's latency (from its poses' stamp when the
+        # stamps are this node's clock, realtime; else its compute time), drops, stalls.
+        self.health = NodeHealth(self, 'decisions', self.params.T)
+        self.health.idle(not self.clocked)  # stamps: idle until poses come
         self._warm_up()
         # Last known position and its stamp of every robot, for stale obstacles.
         self._last_xy = np.full((n, 2), np.nan)
@@ -225,13 +258,26 @@ class ControllerNode(Node):
         self._offer(index, stamp_ns, row)
 
     def _on_pose_frame(self, data: bytes) -> None:
-        """Take a serialized PoseArray: every valid pose in it, as if sent one by one."""
+        """Take a serialized PoseArray and every frame queued behind it; decide on the newest.
+
+        The frames are joined in order (stale robots, new runs), but of the sets they
+        close only the newest is decided on: the others are a backlog, dropped.
+        """
+        queued = take_queued(self._frame_sub) if self._frame_sub is not None else []
+        closed: list[PoseSet] = []
+        for frame in [data, *queued]:
+            closed += self._take_frame(frame)
+        self._decide_newest(closed)
+
+    def _take_frame(self, data: bytes) -> list[PoseSet]:
+        """Join one serialized PoseArray's valid poses; return the sets it closed."""
+        self.health.idle(False)
         try:
             stamp_ns, rows, robots = pose_array_rows(data, self.num_robots)
         except ValueError as exc:
             self.rejected += 1
             self.get_logger().warn(f'rejected a pose frame: {exc}', throttle_duration_sec=2.0)
-            return
+            return []
         if robots.size < self.num_robots:
             bad = sorted(set(range(self.num_robots)) - set(robots.tolist()))
             self.rejected += len(bad)
@@ -241,39 +287,98 @@ class ControllerNode(Node):
         if self.clocked:
             for index, row in zip(robots.tolist(), rows):
                 self._offer(index, stamp_ns, row)
-            return
+            return []
+        reference = self.collector.reference
         fates, closed = self.collector.offer_frame(robots, stamp_ns, rows, time.monotonic())
+        if fates and fates[0] in (Offer.HELD, Offer.FUTURE, Offer.BACKWARDS) \
+                and len(set(fates)) == 1:
+            self.rejected += len(fates)
+            self.get_logger().warn(
+                f'held a pose frame stamped {stamp_ns} ns, '
+                f'{(stamp_ns - reference) * 1e-9:+.6g} s from the newest step '
+                f"({reference} ns): the poses' time jumps only once {CONFIRM_FRAMES} frames "
+                'agree on it while the current one has been silent for pose_timeout',
+                throttle_duration_sec=2.0)
+            return closed
         for index, fate in zip(robots.tolist(), fates):
             self._fate(index, stamp_ns, fate)
-        for pose_set in closed:
-            self._decide(pose_set)
+        return closed
 
     def _offer(self, index: int, stamp_ns: int, row: np.ndarray) -> None:
+        self.health.idle(False)
         if self.clocked:
-            fate = self.latest.offer(index, stamp_ns, poses_from_fields(row[None])[0],
-                                     self.get_clock().now().nanoseconds)
+            now_ns = self.get_clock().now().nanoseconds
+            fate = self.latest.offer(index, stamp_ns, poses_from_fields(row[None])[0], now_ns)
             if fate in (Offer.BACKWARDS, Offer.FUTURE):
                 self.rejected += 1
                 self.get_logger().warn(
                     f'rejected pose of robot {index}: stamp {stamp_ns} ns '
                     + ('is older than its last pose' if fate is Offer.BACKWARDS else
-                       "is more than max_stamp_jump ahead of this node's clock"),
+                       f"is {(stamp_ns - now_ns) * 1e-9:.6g} s ahead of this node's clock, "
+                       f'more than max_pose_age = {self._values["max_pose_age"]} s: the '
+                       f"clock of robot {index} disagrees with this node's (mode 0 until "
+                       'it agrees)'),
                     throttle_duration_sec=2.0)
             return
-        fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
-        self._fate(index, stamp_ns, fate)
-        for pose_set in closed:
-            self._decide(pose_set)
+        closed = self._join(index, stamp_ns, row)
+        if closed and self._robot_subs and self._lagging(closed[-1]):
+            closed += self._take_queued_poses()
+        self._decide_newest(closed)
 
-    def _fate(self, index: int, stamp_ns: int, fate: Offer) -> None:
+    def _join(self, index: int, stamp_ns: int, row: np.ndarray) -> list[PoseSet]:
+        """Offer one robot's pose to the join, act on its fate; return the sets closed."""
+        reference = self.collector.reference
+        fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
+        self._fate(index, stamp_ns, fate, reference)
+        return closed
+
+    def _lagging(self, pose_set: PoseSet) -> bool:
+        """Return whether a set just closed is already a period old (a backlog behind it)."""
+        age = self.get_clock().now().nanoseconds - pose_set.stamp_ns
+        return self._stamps_in_clock and age > int(round(self.params.T * 1e9))
+
+    def _take_queued_poses(self) -> list[PoseSet]:
+        """Join every per-robot pose already queued, in stamp order; return the sets closed."""
+        queued = []
+        for index, sub in enumerate(self._robot_subs):
+            for data in take_queued(sub):
+                try:
+                    queued.append((*self._decode(data), index))
+                except ValueError as exc:
+                    self.rejected += 1
+                    self.get_logger().warn(f'rejected pose of robot {index}: {exc}',
+                                           throttle_duration_sec=2.0)
+        closed = []
+        for stamp_ns, row, index in sorted(queued, key=lambda q: (q[0], q[2])):
+            closed += self._join(index, stamp_ns, row)
+        return closed
+
+    def _decide_newest(self, closed: list[PoseSet]) -> None:
+        """Decide on the newest step of `closed`; the older ones are a backlog, dropped."""
+        steps = [pose_set for pose_set in closed if pose_set.present.size >= 2]
+        for pose_set in steps[:-1]:
+            self._drop(pose_set, 'a newer pose set was already queued')
+        if steps or closed:
+            self._decide_if_fresh(steps[-1] if steps else closed[-1])
+
+    def _fate(self, index: int, stamp_ns: int, fate: Offer,
+              reference: int | None = None) -> None:
         """Act on what became of robot `index`'s pose in the join (warn, answer again)."""
         if fate is Offer.RESTART:
             self._new_run(stamp_ns)
+        elif fate is Offer.SKEWED:
+            self.rejected += 1
+            ahead = '' if reference is None else f'{(stamp_ns - reference) * 1e-9:.6g} s '
+            self.get_logger().warn(
+                f'rejected pose of robot {index}: stamp {stamp_ns} ns is {ahead}ahead of the '
+                f"swarm's newest step ({reference} ns), and the swarm never reached its "
+                f'poses ahead: the clock of robots {self.collector.skewed} disagrees with the '
+                "others'; mode 0 for them until their stamps agree", throttle_duration_sec=2.0)
         elif fate in (Offer.BACKWARDS, Offer.FUTURE):
             self.rejected += 1
-            why = ('runs backwards' if fate is Offer.BACKWARDS else
-                   f'is more than max_stamp_jump = {self._values["max_stamp_jump"]} s '
-                   'after the last decided step')
+            why = ('runs backwards (before its own last pose)' if fate is Offer.BACKWARDS
+                   else f'is more than max_stamp_jump = {self._values["max_stamp_jump"]} s '
+                   'after the newest step')
             self.get_logger().warn(
                 f'rejected pose of robot {index}: stamp {stamp_ns} ns {why}',
                 throttle_duration_sec=2.0)
@@ -294,12 +399,74 @@ class ControllerNode(Node):
         self.runs += 1
         self.get_logger().info(
             f'new run: the poses went back to stamp {stamp_ns} ns (a restarted simulator?); '
-            'starting over from its poses')
+            f'starting over from its poses ({self.runs} new runs so far)',
+            throttle_duration_sec=5.0)
+
+    def _is_old(self, pose_set: PoseSet) -> float | None:
+        """Return the age [s] of a pose set too old to decide on, else None.
+
+        Only where the poses are stamped in this node's time: once a set was stamped
+        within max_stamp_jump of this node's clock (realtime: the plant stamps with its
+        ROS time), for the rest of the node's life. In lockstep the stamps are simulated
+        time while the node runs on wall time, and the plant waits for every decision.
+        """
+        age_ns = self.get_clock().now().nanoseconds - pose_set.stamp_ns
+        if not self._stamps_in_clock:
+            jump_ns = int(round(self._values['max_stamp_jump'] * 1e9))
+            self._stamps_in_clock = abs(age_ns) <= jump_ns
+        if self._stamps_in_clock and age_ns > int(round(self._values['max_pose_age'] * 1e9)):
+            return age_ns * 1e-9
+        return None
+
+    def _drop(self, pose_set: PoseSet, why: str, age: float | None = None) -> None:
+        """Drop a pose set of a backlog: say so once, when the node starts dropping.
+
+        A new episode within BEHIND_LOG_PERIOD of the last one reported is counted, not
+        logged: the next report includes it.
+        """
+        self.health.drop()
+        self.dropped += 1
+        if self._behind is None:
+            now = time.monotonic()
+            report = now - self._behind_logged >= BEHIND_LOG_PERIOD
+            self._behind = {'since': now, 'dropped': 0, 'oldest': 0.0, 'report': report}
+            if report:
+                self._behind_logged = now
+                self.get_logger().warn(
+                    f'behind: dropping the pose set stamped {pose_set.stamp_ns} ns ({why}); '
+                    'old pose sets are dropped, not decided on, until the node has caught up')
+        self._behind['dropped'] += 1
+        if age is not None:
+            self._behind['oldest'] = max(self._behind['oldest'], age)
+
+    def _decide_if_fresh(self, pose_set: PoseSet) -> None:
+        """Decide on a pose set unless it is too old (see `_is_old`); say when caught up."""
+        age = self._is_old(pose_set) if pose_set.present.size >= 2 else None
+        if age is not None:
+            self._drop(pose_set, f'{age:.3f} s old at decision time, more than max_pose_age = '
+                       f'{self._values["max_pose_age"]} s', age)
+            return
+        if self._behind is not None and pose_set.present.size >= 2:
+            behind, self._behind = self._behind, None
+            if not behind['report']:
+                self._quiet_behind[0] += 1
+                self._quiet_behind[1] += behind['dropped']
+            else:
+                oldest = (f', the oldest {behind["oldest"]:.3f} s old' if behind['oldest']
+                          else '')
+                quiet = (f'; before it, {self._quiet_behind[0]} shorter episodes dropped '
+                         f'{self._quiet_behind[1]}' if self._quiet_behind[0] else '')
+                self._quiet_behind = [0, 0]
+                self.get_logger().info(
+                    f'caught up: dropped {behind["dropped"]} pose sets{oldest}, over '
+                    f'{time.monotonic() - behind["since"]:.3f} s; deciding again from the set '
+                    f'stamped {pose_set.stamp_ns} ns ({self.dropped} dropped in all{quiet})')
+        self._decide(pose_set, recheck=True)
 
     def _poll(self) -> None:
         pose_set = self.collector.poll(time.monotonic())
         if pose_set is not None:
-            self._decide(pose_set)
+            self._decide_if_fresh(pose_set)
 
     def _decide_on_clock(self) -> None:
         """decide_on clock: decide now on each robot's latest pose, brought to now."""
@@ -325,9 +492,13 @@ class ControllerNode(Node):
         self.sent.record(t_ns, np.asarray(msg.modes, dtype=bool))
         self.sent.forget_before(t_ns - int(round((age + self.params.T) * 1e9)))
 
-    def _decide(self, pose_set: PoseSet,
-                decided: np.ndarray | None = None) -> SwitchingString:
-        """Decide on a pose set (rows), or on `decided` poses [x, y, theta] of its robots."""
+    def _decide(self, pose_set: PoseSet, decided: np.ndarray | None = None,
+                recheck: bool = False) -> SwitchingString:
+        """Decide on a pose set (rows), or on `decided` poses [x, y, theta] of its robots.
+
+        With `recheck`, a decision whose pose set has grown too old while it was computed
+        (the node stalled meanwhile) is dropped instead of sent.
+        """
         start = time.perf_counter()
         n = self.num_robots
         modes = np.zeros(n, dtype=bool)
@@ -388,6 +559,15 @@ class ControllerNode(Node):
         msg.demoted = [int(i) for i in demoted]
         msg.compute_time = time.perf_counter() - start
         self._compute_times.append(msg.compute_time)
+        if self._stamps_in_clock and not self.clocked:
+            self.health.step((self.get_clock().now().nanoseconds - pose_set.stamp_ns) * 1e-9)
+        else:
+            self.health.step(msg.compute_time)
+        age = self._is_old(pose_set) if recheck else None
+        if age is not None:
+            self._drop(pose_set, f'{age:.3f} s old once decided, more than max_pose_age = '
+                       f'{self._values["max_pose_age"]} s', age)
+            return msg
         self.decisions += 1
         self._last_message = msg
         self._duplicates = 0

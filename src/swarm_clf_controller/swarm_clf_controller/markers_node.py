@@ -24,6 +24,10 @@ red), the clf_track target, and a text with t, kappa, delta~ and eta of that sta
 (``/swarm/metrics``). A set waits for the decision and the metrics of its stamp at most
 ``pose_timeout``; then it is shown with the newest ones before it.
 
+Its health is on ``/diagnostics`` (`swarm_ros.diagnostics`, task ``markers``): the rate
+of arrays, and their latency from the set being complete to the array going out, late
+beyond ``pose_timeout`` + 1 / ``rate``.
+
 The rate is in the poses' time: simulated time in lockstep, so a bag holds ``rate``
 arrays per simulated second whatever the wall speed; wall time on live robots. Each array
 starts with DELETEALL and its markers have lifetime 0 (see `markers`), stamped with the
@@ -47,6 +51,7 @@ from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_ros import topics
 from swarm_ros.batched import pose_array_rows
 from swarm_ros.cdr import pose_row
+from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.messages import ns_from_time
 from swarm_ros.node_main import run_node
 from swarm_ros.qos import DATA_QOS
@@ -88,6 +93,9 @@ class MarkersNode(Node):
             SwarmMetrics, topics.METRICS_TOPIC, self._on_metrics, DATA_QOS))
         self._timer = self.create_timer(min(0.05, v['pose_timeout'] / 2), self._poll,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.health = NodeHealth(self, 'markers', 1.0 / v['rate'],
+                                 deadline_s=v['pose_timeout'] + 1.0 / v['rate'])
+        self.health.idle(True)  # until the first pose set
         self.get_logger().info(
             f'{n} robots on /{prefix}_<i>/pose, {v["rate"]:g} marker arrays per second on '
             f'{self._pub.topic_name} in frame {v["frame_id"]!r}')
@@ -147,6 +155,7 @@ class MarkersNode(Node):
             self._next_due_ns = (stamp // self.period_ns + 1) * self.period_ns
             self._pending = pose_set
             self._pending_since = time.monotonic()
+            self.health.idle(False)
             self._try_publish()
 
     def _keep(self, store: dict, stamp: int, msg) -> None:
@@ -193,6 +202,7 @@ class MarkersNode(Node):
     def _publish(self) -> None:
         """Publish the markers of the waiting set and drop what is older than it."""
         pose_set, self._pending = self._pending, None
+        self.health.idle(True)
         stamp = pose_set.stamp_ns
         string = self._newest(self._strings, stamp)
         metrics = self._newest(self._metrics, stamp)
@@ -215,8 +225,10 @@ class MarkersNode(Node):
         except SwarmClfError as exc:
             self.get_logger().warn(f'no markers for stamp {stamp} ns: {exc}',
                                    throttle_duration_sec=5.0)
+            self.health.drop()
             return
         self._pub.publish(array)
+        self.health.step(time.monotonic() - self._pending_since)
         self.published += 1
         self.last_markers = array
 

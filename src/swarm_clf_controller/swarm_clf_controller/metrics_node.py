@@ -65,13 +65,15 @@ from swarm_clf_controller.bag_io import BagError, BagWriteError, BagWriter
 from swarm_core.clocked import clocked_poses, LatestPoses, SentBits
 from swarm_core.completeness import completeness, RunExtent, StepTally
 from swarm_core.geometry import poses_from_fields
+from swarm_core.health import Level
 from swarm_core.metrics import compute_metrics
 from swarm_core.packing import delta_star
 from swarm_core.pose_sets import Offer, PoseCollector, PoseSet, StampGuard
 from swarm_interfaces.msg import ModeFrame, SwarmMetrics, SwitchingString
 from swarm_ros import topics
-from swarm_ros.batched import decode_mode_frame, decode_pose_array, pose_array_rows
+from swarm_ros.batched import decode_mode_frame, pose_array_header, pose_array_rows
 from swarm_ros.cdr import decode_pose
+from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.messages import ns_from_time, time_from_ns
 from swarm_ros.node_main import run_node
 from swarm_ros.qos import DATA_QOS, INFO_QOS, rosbag2_offered_qos
@@ -116,6 +118,7 @@ class MetricsNode(Node):
         self._recorded: list[tuple[str, str, object]] = []
         self._early: dict[int, tuple[SwitchingString, float]] = {}
         self._went_back: dict[int, tuple[int, bytes]] = {}
+        self._pending_info: bytes | None = None
         self._reset_run()
         self._metrics_pub = self.create_publisher(SwarmMetrics, topics.METRICS_TOPIC, DATA_QOS)
         self.bag = None
@@ -133,7 +136,9 @@ class MetricsNode(Node):
         transport = v['transport']
         self._pose_class, qos, self._decode = pose_subscription(v)
         self.clocked = v['decide_on'] == 'clock'
-        self.latest = LatestPoses(n, max_ahead_ns=self.collector.max_ahead_ns)
+        # A clock ahead of this node's by more than max_pose_age is not "fresh".
+        self.latest = LatestPoses(n, max_ahead_ns=min(
+            self.collector.max_ahead_ns, int(round(v['max_pose_age'] * 1e9))))
         self.sent = SentBits(n)
         # Poses are joined from the frame when there is one; every message is recorded.
         if topics.per_robot(transport):
@@ -161,6 +166,9 @@ class MetricsNode(Node):
                 self._per_step.pop(topic, None)
         self._raw(topics.SIMULATOR_INFO_TOPIC, topics.SIMULATOR_INFO_TYPE, self._on_info,
                   INFO_QOS)
+        # Health on /diagnostics: the time to measure and record each step.
+        self.health = NodeHealth(self, 'metrics', self.params.T)
+        self.health.idle(True)
         self._timer = self.create_timer(min(0.05, v['pose_timeout'] / 2), self._expire,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
@@ -228,7 +236,10 @@ class MetricsNode(Node):
             self._open_bag(self._bag_base)
         self.get_logger().info(
             f'new run: {why}' + (f'; {old} closed, recording to {self.bag_path}'
-                                 if recording else ''))
+                                 if recording else ''), throttle_duration_sec=5.0)
+        pending, self._pending_info = self._pending_info, None
+        if pending is not None:
+            self._on_info(pending)  # the description that came before its poses
 
     def run_info(self) -> dict:
         """Return what this node knows of the run, stored in the bag's metadata."""
@@ -318,6 +329,7 @@ class MetricsNode(Node):
 
     def _write_failed(self, exc: BagWriteError) -> None:
         """Stop recording with one clear error; the metrics go on being published."""
+        self.health.note('recording', 'stopped', Level.ERROR, f'recording stopped: {exc}')
         self.get_logger().error(
             f'recording stopped: {exc}. {self.bag_path} keeps what was written up to its '
             'last complete chunk, its metadata.yaml says why it ended, and /swarm/metrics '
@@ -365,7 +377,8 @@ class MetricsNode(Node):
         try:
             stamp_ns, rows, robots = pose_array_rows(data, self.num_robots)
         except ValueError:
-            return decode_pose_array(data)[0]  # recorded as received; the controller warns
+            # Recorded as received; judged from its header only (the controller warns).
+            return pose_array_header(data)[0]
         if self.clocked:
             now_ns = self.get_clock().now().nanoseconds
             poses = poses_from_fields(rows)
@@ -406,6 +419,14 @@ class MetricsNode(Node):
             return
         run_id = info.get('run_id')
         if run_id is not None and self._run_id not in (None, run_id):
+            if not self.collector.silent(time.monotonic()):
+                # The current run's poses still come: one message does not end a run. It
+                # is kept for when the poses themselves say that a new run began.
+                self._pending_info = data
+                self.get_logger().warn(
+                    f'a /swarm/simulator_info of run {run_id} while run {self._run_id} goes '
+                    'on: kept until its poses stop or go back', throttle_duration_sec=10.0)
+                return
             self._new_run(f'a new /swarm/simulator_info (run {run_id})')
             self.collector.reset()
         first = self._run_id is None
@@ -630,6 +651,8 @@ class MetricsNode(Node):
             decision: The controller's switching string of that stamp.
 
         """
+        start = time.perf_counter()
+        self.health.idle(False)
         msg = SwarmMetrics()
         msg.header.stamp = time_from_ns(stamp_ns)
         msg.header.frame_id = 'world'
@@ -652,6 +675,7 @@ class MetricsNode(Node):
         self.metrics_count += 1
         self.last_metrics = msg
         self.written_stamp_ns = stamp_ns
+        self.health.step(time.perf_counter() - start)
 
     def close(self, ended: str = 'stopped') -> None:
         """Close the run (idempotent): the bag's completeness, summary and metadata.yaml.
@@ -667,7 +691,10 @@ class MetricsNode(Node):
             ended = f'write failed: {self.bag.failed}'
         record = self._completeness(ended)
         self.completeness = record
+        self.health.idle(True)
         if record['missed']:
+            self.health.miss(sum(m['expected'] - m['recorded']
+                                 for m in record['missed'].values()))
             self.get_logger().error(
                 f'{self.bag_path or "the run"} misses steps ({record["ended"]}): '
                 + _missed_text(record))

@@ -28,7 +28,9 @@ Every option is a ROS parameter, given as with every other node, e.g.
 -p topics:="[/robot_0/pose, /robot_1/pose]"`` or ``-p topic_regex:="/robot_[0-9]+/pose"``.
 By default every topic except /swarm/run_info is replayed. QoS: DATA_QOS, except
 /swarm/simulator_info (INFO_QOS, latched) and /clock (CLOCK_QOS). The schedule itself is
-`swarm_clf_controller.replay_schedule`.
+`swarm_clf_controller.replay_schedule`. Its health is on ``/diagnostics``
+(`swarm_ros.diagnostics`, task ``replay``): how late the messages go out against their
+schedule, late beyond `LATE_S`.
 """
 
 from __future__ import annotations
@@ -46,18 +48,22 @@ from swarm_clf_controller.bag_io import iter_raw_messages
 from swarm_clf_controller.replay_schedule import (build_schedule, Player, ReplayError,
                                                   select_topics)
 from swarm_ros import topics as topic_names
+from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.node_main import run_node
 from swarm_ros.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
 from swarm_ros.ros_params import declare
 from swarm_ros.wiring import node_specs
 
-__all__ = ['DRAIN_S', 'ReplayNode', 'main', 'message_class', 'qos_for_topic']
+__all__ = ['DRAIN_S', 'LATE_S', 'ReplayNode', 'main', 'message_class', 'qos_for_topic']
 
 NODE_NAME = 'replay_node'
 
 #: Time the node keeps spinning after the last message, so that reliable subscribers
 #: take it before the publishers go [s].
 DRAIN_S = 0.5
+
+#: A message that goes out more than this after its scheduled time is late [s].
+LATE_S = 0.1
 
 #: Period of the check for subscribers while ``wait_for_subscribers`` holds the start [s].
 _WAIT_POLL_S = 0.05
@@ -154,6 +160,8 @@ class ReplayNode(Node):
         self._wait_for = values['wait_for_subscribers']
         self._wait_until = time.monotonic() + values['wait_timeout']
         self._start: float | None = None
+        self.health = NodeHealth(self, 'replay', LATE_S)
+        self.health.idle(True)  # until the replay starts
         self._timer = self.create_timer(_WAIT_POLL_S if self._wait_for else 0.0,
                                         self._on_timer,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -182,8 +190,13 @@ class ReplayNode(Node):
             if not self._ready():
                 return
             self._start = time.monotonic()
-        for msg in self.player.due(time.monotonic() - self._start):
+        elapsed = time.monotonic() - self._start
+        first = self.player.next_time()
+        due = self.player.due(elapsed)
+        for msg in due:
             self._pubs[msg.topic].publish(msg.data)
+        if due and first is not None:
+            self.health.step(time.monotonic() - self._start - first)
         when = self.player.next_time()
         if when is None:
             self.get_logger().info(f'replay done: {self.published} messages')
@@ -191,6 +204,9 @@ class ReplayNode(Node):
             delay = DRAIN_S
         else:
             delay = max(0.0, when - (time.monotonic() - self._start))
+        # Nothing to do until the next message, unless it is due within a period.
+        self.health.idle(when is None or delay > LATE_S)
+        self.health.note('messages published', self.published)
         self._timer.timer_period_ns = int(delay * 1e9)
         self._timer.reset()
 

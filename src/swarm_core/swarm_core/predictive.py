@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""A predictive one-bit law: Sigma from the exact next-sample value of V (pure NumPy).
+"""A predictive one-bit law: Sigma from the exact next-sample value of V (pure).
 
 The laws of `laws` choose Sigma from V-dot at the sampling instant, so over a period of
 T = 33 ms a robot may overshoot. Here the string is chosen from the exact value of the
@@ -38,7 +38,10 @@ string never predicts a V above V_k: V is a Lyapunov function of the sampled loo
 in about a quarter of the decisions of the Table 2 runs, and aggregates tighter).
 Each flip is kept in O(N) (only the pairs of the flipped robot change); a round of
 ``order='best'`` costs O(N) per run, the set-up O(N^2), evaluated in blocks of rows as in
-`laws.collision_avoidance_law`.
+`laws.collision_avoidance_law`. ``kernel='numba'`` (and 'auto' from N = 64) runs the same
+search compiled (`swarm_core.predictive_kernels`), with the NumPy search's string: it
+takes each decision only where its rounding bounds make it certain, and hands the other
+runs to NumPy.
 
 The barrier: a pair at or below d_min is a pole of V (eq. 18); below it the paper's
 weight attracts. The prediction counts such pairs first, as a pole measure
@@ -58,7 +61,8 @@ from __future__ import annotations
 
 import numpy as np
 from swarm_core.dynamics import step_unchecked
-from swarm_core.laws import block_rows, collision_avoidance_law, finish, LawResult, row_blocks
+from swarm_core.laws import (_select_kernel, block_rows, collision_avoidance_law, finish,
+                             LawResult, row_blocks)
 from swarm_core.params import SwarmClfError, SwarmParams, validate_poses, validate_target
 
 __all__ = ['ORDERS', 'STARTS', 'predicted_terms', 'predictive_law']
@@ -231,51 +235,13 @@ class _Search:
         return np.where(pole, across, sign * self.gain_f / period)
 
 
-def predictive_law(poses: np.ndarray, params: SwarmParams,
-                   target: np.ndarray | None = None, *, start: str = 'sign',
-                   order: str = 'best', monotone: bool = True,
-                   block: int | None = None) -> LawResult:
-    """Switching string that descends on the exact next-sample value of the CA CLF.
-
-    See the module docstring for the search, the pole and the meaning of g.
-
-    Args:
-        poses: (N, 3) or (B, N, 3) poses [x, y, theta], m and rad.
-        params: Robot parameters (T, integrator, v_*, d_bar, d_min).
-        target: Optional target p_o, (2,) or (B, 2), m (adds eq. 24's tracking term).
-        start: Initial string, one of STARTS.
-        order: Flip order, one of ORDERS.
-        monotone: Never choose a string that predicts a V above V_k (re-descend from
-            all mode 0 where the descent from the sign string ends above it); False
-            keeps the sign string's descent wherever it ends.
-        block: Rows per block of the O(N^2) set-up, or None (see `laws.block_rows`).
-
-    Returns:
-        LawResult (g, sigma, v, v_dot, demoted all False); each run of a batch equals
-        the run alone, bit for bit.
-
-    Raises:
-        SwarmClfError: For invalid poses, target, start, order or block.
-
-    """
-    if start not in STARTS:
-        raise SwarmClfError('start', start, 'one of ' + ', '.join(STARTS))
-    if order not in ORDERS:
-        raise SwarmClfError('order', order, 'one of ' + ', '.join(ORDERS))
-    law = collision_avoidance_law(poses, params, target, block=block)
-    poses = validate_poses(poses)
-    lead = poses.shape[:-2]
-    n = poses.shape[-2]
-    flat = poses.reshape(-1, n, 3)
-    nb = flat.shape[0]
-    tgt = None
-    if target is not None:
-        tgt = np.broadcast_to(validate_target(target, lead), lead + (2,)).reshape(nb, 2)
-    stay = np.ascontiguousarray(flat[..., :2])
-    move = step_unchecked(flat, np.ones((nb, n), dtype=np.bool_), params)[..., :2]
-    rows = block_rows(nb, n, block)
+def _numpy_search(stay: np.ndarray, move: np.ndarray, sign: np.ndarray,
+                  tgt: np.ndarray | None, params: SwarmParams, rows: int, start: str,
+                  order: str, monotone: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Search runs (B', N) with NumPy; return (sigma, g), each (B', N)."""
+    nb, n = sign.shape
     if start == 'sign':
-        search = _Search(stay, move, law.sigma.reshape(nb, n), tgt, params, rows, monotone)
+        search = _Search(stay, move, sign, tgt, params, rows, monotone)
         search.descend(order)
         redo = np.nonzero(search.rises())[0] if monotone else np.zeros(0, np.int64)
     else:
@@ -290,6 +256,72 @@ def predictive_law(poses: np.ndarray, params: SwarmParams,
         else:
             for name in ('sigma', 'gain_c', 'gain_f', 'mag_c', 'mag_f'):
                 getattr(search, name)[redo] = getattr(zero, name)
-    g = search.g(params.T).reshape(lead + (n,))
-    sigma = search.sigma.reshape(lead + (n,))
-    return finish(g, law.v, sigma)
+    return search.sigma, search.g(params.T)
+
+
+def predictive_law(poses: np.ndarray, params: SwarmParams,
+                   target: np.ndarray | None = None, *, start: str = 'sign',
+                   order: str = 'best', monotone: bool = True,
+                   block: int | None = None, kernel: str = 'auto') -> LawResult:
+    """Switching string that descends on the exact next-sample value of the CA CLF.
+
+    See the module docstring for the search, the pole and the meaning of g.
+
+    Args:
+        poses: (N, 3) or (B, N, 3) poses [x, y, theta], m and rad.
+        params: Robot parameters (T, integrator, v_*, d_bar, d_min).
+        target: Optional target p_o, (2,) or (B, 2), m (adds eq. 24's tracking term).
+        start: Initial string, one of STARTS.
+        order: Flip order, one of ORDERS.
+        monotone: Never choose a string that predicts a V above V_k (re-descend from
+            all mode 0 where the descent from the sign string ends above it); False
+            keeps the sign string's descent wherever it ends.
+        block: Rows per block of the O(N^2) set-up, or None (see `laws.block_rows`).
+        kernel: One of `laws.KERNELS`, chosen as for `laws.collision_avoidance_law`:
+            'numpy' searches with NumPy; 'numba' (and 'tree') with the compiled search
+            of `swarm_core.predictive_kernels`, which gives the NumPy search's string
+            (runs whose decisions its rounding bounds cannot make certain are searched
+            with NumPy) and g to rounding; 'auto' is 'numba' from N = laws.AUTO_MIN_N
+            when numba is installed. The sign-rule start comes from clf_ca's law with the
+            same kernel ('tree' thus starts from the tree code's string).
+
+    Returns:
+        LawResult (g, sigma, v, v_dot, demoted all False); each run of a batch equals
+        the run alone, bit for bit.
+
+    Raises:
+        SwarmClfError: For invalid poses, target, start, order, block or kernel.
+
+    """
+    if start not in STARTS:
+        raise SwarmClfError('start', start, 'one of ' + ', '.join(STARTS))
+    if order not in ORDERS:
+        raise SwarmClfError('order', order, 'one of ' + ', '.join(ORDERS))
+    law = collision_avoidance_law(poses, params, target, block=block, kernel=kernel)
+    poses = validate_poses(poses)
+    lead = poses.shape[:-2]
+    n = poses.shape[-2]
+    flat = poses.reshape(-1, n, 3)
+    nb = flat.shape[0]
+    tgt = None
+    if target is not None:
+        tgt = np.broadcast_to(validate_target(target, lead), lead + (2,)).reshape(nb, 2)
+    stay = np.ascontiguousarray(flat[..., :2])
+    move = step_unchecked(flat, np.ones((nb, n), dtype=np.bool_), params)[..., :2]
+    rows = block_rows(nb, n, block)
+    sign = law.sigma.reshape(nb, n)
+    if _select_kernel(kernel, stay[..., 0], stay[..., 1], params) == 'numpy':
+        sigma, g = _numpy_search(stay, move, sign, tgt, params, rows, start, order,
+                                 monotone)
+    else:
+        from swarm_core.predictive_kernels import descend
+
+        sigma, g, unsure, _ = descend(stay, move, sign, tgt, start=start, order=order,
+                                      monotone=monotone, d_bar=params.d_bar,
+                                      d_min=params.d_min, period=params.T)
+        redo = np.flatnonzero(unsure)
+        if redo.size:
+            sigma[redo], g[redo] = _numpy_search(
+                stay[redo], move[redo], sign[redo], None if tgt is None else tgt[redo],
+                params, rows, start, order, monotone)
+    return finish(g.reshape(lead + (n,)), law.v, sigma.reshape(lead + (n,)))

@@ -37,6 +37,13 @@ movers of the unsafe pairs, the one in the most unsafe pairs (a greedy vertex co
 ties going to the largest priority (for the CLF laws g_i, i.e. the move that lowers V
 least), then to the lowest index. A pair with one mover forces that mover out.
 
+The cost does not grow with the demotions: a pair's swept distance depends only on its
+own two robots' modes, so each candidate pair's distance is computed once for each state
+the demotions can reach (both move, either alone), and only where a rigorous lower bound
+does not clear the threshold (`kernels.swept_uncertain`); the rule then runs on the counts
+of unsafe pairs (`kernels.demote_greedy`), giving the strings and round counts of the
+round-by-round rescan (tested against it in test_shield_reference.py).
+
 Obstacles (e.g. the last pose of a robot that stopped reporting) are still points that
 robots must keep d_safe plus a margin away from.
 
@@ -52,6 +59,7 @@ exact for the model's motion, not for wheel slip, latency or a pose error.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from typing import NamedTuple, Sequence
 
@@ -69,6 +77,10 @@ DENSE_MAX_N = 64
 #: A pair is unsafe when its swept distance is below its threshold by more than this [m]
 #: (rounding of the closed forms; a robot's step is 5.6e-3 m with Table 1).
 TOLERANCE = 1e-12
+
+#: Margin [m] by which a pair's lower bound of its swept distance must clear its threshold
+#: for the shield to skip the exact distance (`kernels.swept_uncertain`).
+SHORTCUT_SLACK = 1e-9
 
 #: Above this turning radius [m] an arc is handled as its chord less its sagitta: the arc
 #: form subtracts quantities of the radius's size, so it would lose about radius * 1e-16
@@ -285,6 +297,14 @@ def swept_min_distance(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
     return np.where(interior, np.minimum(out, inner), out)
 
 
+def _grid_ok(points: np.ndarray, radius: float) -> bool:
+    """Whether the compiled cell grid can list these points' pairs (numba, sane extent)."""
+    if importlib.util.find_spec('numba') is None or not np.isfinite(points[:, :2]).all():
+        return False
+    extent = float(np.ptp(points[:, :2], axis=0).max())
+    return radius > 0.0 and extent / radius < 1e8
+
+
 def _candidates(points: np.ndarray, run: np.ndarray, radius: float,
                 n: int) -> tuple[np.ndarray, np.ndarray]:
     """Pairs (i < j, flat indices) of one run closer than `radius` at the start."""
@@ -295,6 +315,12 @@ def _candidates(points: np.ndarray, run: np.ndarray, radius: float,
         j = (np.arange(runs)[:, None] * n + b[None, :]).ravel()
         near = np.hypot(points[i, 0] - points[j, 0], points[i, 1] - points[j, 1]) < radius
         return i[near], j[near]
+    if points.shape[0] == n and _grid_ok(points, radius):
+        # One run: the compiled cell grid. Its pairs are those of the KD-tree up to the
+        # rounding of d^2 at `radius` itself, where no pair can be unsafe (a pair at
+        # least safety + 2 reach apart stays safety apart): the same demotions.
+        from swarm_core.kernels import grid_pairs
+        return grid_pairs(points[:, 0], points[:, 1], radius * (1.0 + 1e-9))
     # Runs side by side in x, far enough apart that no pair spans two runs.
     span = float(np.ptp(points[:, 0])) + 2.0 * radius + 1.0
     shifted = np.column_stack([points[:, 0] + run * span, points[:, 1]])
@@ -302,6 +328,63 @@ def _candidates(points: np.ndarray, run: np.ndarray, radius: float,
     if pairs.size == 0:
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     return pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
+
+
+def _uncertain(flat: np.ndarray, end: np.ndarray, mi: np.ndarray, mj: np.ndarray,
+               i: np.ndarray, j: np.ndarray, threshold: np.ndarray,
+               params: SwarmParams) -> np.ndarray:
+    """Pairs (bool) whose swept distance may be below threshold (all without numba)."""
+    if importlib.util.find_spec('numba') is None:
+        return np.ones(i.size, np.bool_)
+    from swarm_core.kernels import swept_uncertain
+
+    arc = params.integrator == 'exact' and params.omega1 != 0.0
+    sagitta = abs(params.v_t1 * params.T) * abs(params.omega1 * params.T) / 8.0
+    return swept_uncertain(flat, end, mi, mj, i, j, threshold, sagitta if arc else 0.0,
+                           SHORTCUT_SLACK)
+
+
+def _demote(flat: np.ndarray, end: np.ndarray, move_all: np.ndarray, moving: np.ndarray,
+            prio: np.ndarray, i: np.ndarray, j: np.ndarray, bad: np.ndarray,
+            threshold: np.ndarray, n: int, params: SwarmParams) -> int:
+    """Demote robots of `moving` (in place) by the greedy rule; return the rounds taken.
+
+    A pair's swept distance depends only on its own two robots' modes, and demotions
+    only turn movers still, so each candidate pair (i, j) with at least one mover has at
+    most three states: both move, i alone, j alone. Their distances are computed once,
+    by `swept_min_distance` on the same poses and ends as a round would use (elementwise,
+    so with the same bits), and the rule then runs on the counts of unsafe pairs, each
+    demotion updating its own pairs only (`kernels.demote_greedy`). The result is the
+    string that demoting one robot per run and round, rescanning every pair, would give;
+    the rounds are the largest number of demotions of a run.
+    """
+    from swarm_core.kernels import demote_greedy
+
+    total = flat.shape[0]
+    mi, mj = move_all[i], move_all[j]
+    states = np.zeros((i.size, 3), dtype=np.bool_)
+    states[:, 0] = bad & mi & mj  # both move
+    states[:, 1] = bad & mi & ~mj  # i alone
+    states[:, 2] = bad & ~mi & mj  # j alone
+    both = np.flatnonzero(mi & mj)
+    if both.size:
+        # Only pairs that the lower bound cannot clear need the exact distances.
+        yes = np.ones(both.size, np.bool_)
+        first = both[_uncertain(flat, end, yes, ~yes, i[both], j[both], threshold[both],
+                                params)]
+        second = both[_uncertain(flat, end, ~yes, yes, i[both], j[both], threshold[both],
+                                 params)]
+        # Robots total.. 2 total - 1 are the same robots held still (mode 0 keeps the
+        # centre), with the ends a round would give them.
+        still_end = step_unchecked(flat, np.zeros(total, dtype=np.bool_), params)
+        alone = swept_min_distance(np.vstack([flat, flat]), np.vstack([end, still_end]),
+                                   np.concatenate([move_all, np.zeros(total, np.bool_)]),
+                                   np.concatenate([i[first], i[second] + total]),
+                                   np.concatenate([j[first] + total, j[second]]), params)
+        states[first, 1] = alone[:first.size] < threshold[first]
+        states[second, 2] = alone[first.size:] < threshold[second]
+    done = demote_greedy(n, moving, prio[:moving.size], i, j, states)
+    return int(done.max(initial=0))
 
 
 def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
@@ -380,33 +463,20 @@ def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
         threshold[obstacle_pair] += margins[j[obstacle_pair] - n]
     d0 = np.hypot(flat[i, 0] - flat[j, 0], flat[i, 1] - flat[j, 1])
     threshold = np.minimum(threshold, d0) - TOLERANCE
-    while True:
-        move_all = np.zeros(total, dtype=np.bool_)
-        move_all[:moving.size] = moving
-        live = move_all[i] | move_all[j]
-        if not live.any():
-            break
+    move_all = np.zeros(total, dtype=np.bool_)
+    move_all[:moving.size] = moving
+    live = move_all[i] | move_all[j]
+    if live.any():
         li, lj = i[live], j[live]
         end = step_unchecked(flat, move_all, params)
-        dmin = swept_min_distance(flat, end, move_all, li, lj, params)
-        bad = dmin < threshold[live]
-        if not bad.any():
-            break
-        rounds += 1
-        bi, bj = li[bad], lj[bad]
-        count = np.zeros(total)
-        np.add.at(count, bi[move_all[bi]], 1.0)
-        np.add.at(count, bj[move_all[bj]], 1.0)
-        per_run = count[:moving.size].reshape(runs, n)
-        worst = per_run.max(axis=1)
-        key = np.where((per_run == worst[:, None]) & (per_run > 0),
-                       prio[:moving.size].reshape(runs, n), -np.inf)
-        # Runs without an unsafe pair demote nobody this round.
-        pick = np.flatnonzero(worst > 0)
-        choice = np.argmax(key[pick], axis=1)
-        tie = np.isneginf(key[pick]).all(axis=1)
-        if tie.any():  # every candidate has priority -inf (e.g. NaN g): lowest index
-            choice[tie] = np.argmax(per_run[pick][tie] == worst[pick][tie, None], axis=1)
-        moving[pick * n + choice] = False
+        bad = np.zeros(li.size, np.bool_)
+        unsure = np.flatnonzero(_uncertain(flat, end, move_all[li], move_all[lj], li, lj,
+                                           threshold[live], params))
+        if unsure.size:
+            dmin = swept_min_distance(flat, end, move_all, li[unsure], lj[unsure], params)
+            bad[unsure] = dmin < threshold[live][unsure]
+        if bad.any():
+            rounds += _demote(flat, end, move_all, moving, prio, li, lj, bad,
+                              threshold[live], n, params)
     final = moving.reshape(shape)
     return ShieldResult(final, wanted.reshape(shape) & ~final, rounds)

@@ -22,6 +22,10 @@ wheel speeds (`swarm_robots.twist`). A bit is sent on as it arrives, and every r
 command again every ``publish_period``; a robot whose bit has not arrived for
 ``bit_timeout`` (or never did) gets a zero twist, and so does every robot when the node
 stops (SIGINT, SIGTERM).
+
+Its health is on ``/diagnostics`` (`swarm_ros.diagnostics`, task ``commands``): the rate
+of the re-sending ticks and how late each comes (late beyond one ``publish_period``), and
+the robots without a bit (WARN while a robot that had bits has lost them).
 """
 
 from __future__ import annotations
@@ -36,9 +40,11 @@ from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.node import Node
 from std_msgs.msg import Bool
+from swarm_core.health import Level
 from swarm_core.params import SwarmClfError
 from swarm_robots.twist import commands, twist_table
 from swarm_ros import topics
+from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.node_main import run_node
 from swarm_ros.qos import COMMAND_QOS, DATA_QOS
 from swarm_ros.ros_params import declare, install_guard
@@ -93,8 +99,9 @@ class CmdVelAdapter(Node):
         super().__init__(NODE_NAME, **kwargs)
         try:
             self._setup()
-        except BaseException:
-            # A node that cannot start leaves nothing behind in its process.
+        except Exception:
+            # A node that cannot start leaves nothing behind in its process. (Not on a
+            # signal: the process ends, and destroying thousands of entities takes long.)
             self.destroy_node()
             raise
 
@@ -119,6 +126,8 @@ class CmdVelAdapter(Node):
             for i in range(n)]
         self._timer = self.create_timer(v['publish_period'], self._tick,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.health = NodeHealth(self, 'commands', v['publish_period'])
+        self._last_tick: float | None = None
         self.get_logger().info(
             f'{n} robots: {topics.mode_topic(0, prefix)} ... -> '
             f'{self._pubs[0].topic_name} ... ({v["message_type"]}), every '
@@ -160,7 +169,12 @@ class CmdVelAdapter(Node):
     def _tick(self) -> None:
         if self.closed:
             return
-        twists, live = commands(self.table, self.modes, self.last_bit, time.monotonic(),
+        now = time.monotonic()
+        period = self._values['publish_period']
+        # How late this tick is against the one before it: a stalled process shows here.
+        self.health.step(0.0 if self._last_tick is None else now - self._last_tick - period)
+        self._last_tick = now
+        twists, live = commands(self.table, self.modes, self.last_bit, now,
                                 self._values['bit_timeout'])
         lost = np.flatnonzero(self._live & ~live)
         if lost.size:
@@ -172,6 +186,10 @@ class CmdVelAdapter(Node):
             self.get_logger().info(f'robots {back.tolist()} have mode bits again')
         self._lost = (self._lost | (self._live & ~live)) & ~live
         self._live = live
+        lost = int(np.count_nonzero(self._lost))
+        self.health.note('robots without a bit', int(np.count_nonzero(~live)),
+                         Level.WARN if lost else Level.OK,
+                         f'{lost} robots lost their mode bits (zero twist)')
         for i, (v, omega) in enumerate(twists):
             self._send(i, v, omega)
 

@@ -39,7 +39,8 @@ import numpy as np
 from swarm_core.geometry import QUATERNION_NORM_TOLERANCE, yaw_to_quaternion
 
 __all__ = ['decode_mode_frame', 'decode_pose_array', 'encode_mode_frame',
-           'encode_pose_array', 'pack_bits', 'pose_array_rows', 'unpack_bits']
+           'encode_pose_array', 'pack_bits', 'pose_array_header', 'pose_array_rows',
+           'unpack_bits']
 
 _ENCAPSULATION_LE = b'\x00\x01\x00\x00'
 
@@ -101,22 +102,53 @@ def _read_header(data: bytes | bytearray | memoryview, kind: str) -> tuple[int, 
     return sec * 1_000_000_000 + nanosec, end, order
 
 
-def decode_pose_array(data: bytes | bytearray | memoryview) -> tuple[int, np.ndarray]:
-    """Return (stamp ns, (M, 7) [x, y, z, qx, qy, qz, qw]) of a serialized PoseArray.
+def pose_array_header(data: bytes | bytearray | memoryview) -> tuple[int, int]:
+    """Return (stamp ns, number of poses) of a serialized PoseArray, reading its header only.
+
+    Constant time whatever the frame's size: a frame can be judged (its stamp, its size)
+    before a byte of its poses is read or copied.
 
     Raises:
         ValueError: The bytes are not a CDR PoseArray (wrong encapsulation, cut short).
 
     """
+    stamp_ns, count, _offset, _order = _pose_array_layout(data)
+    return stamp_ns, count
+
+
+def _pose_array_layout(data: bytes | bytearray | memoryview) -> tuple[int, int, int, str]:
+    """Return (stamp ns, number of poses, offset of the first pose, byte order)."""
     stamp_ns, offset, order = _read_header(data, 'PoseArray')
     offset += -(offset - 4) % 4
     if offset + 4 > len(data):
         raise ValueError(f'PoseArray cut short before its length ({len(data)} bytes)')
     (count,) = struct.unpack_from(order + 'I', data, offset)
-    if count == 0:
-        return stamp_ns, np.zeros((0, 7))
     offset += 4
     offset += -(offset - 4) % 8
+    return stamp_ns, count, offset, order
+
+
+def decode_pose_array(data: bytes | bytearray | memoryview,
+                      num_poses: int | None = None) -> tuple[int, np.ndarray]:
+    """Return (stamp ns, (M, 7) [x, y, z, qx, qy, qz, qw]) of a serialized PoseArray.
+
+    Args:
+        data: The serialized message.
+        num_poses: If given, a frame of another number of poses is refused from its
+            header, before its poses are read or copied (an oversized frame costs
+            nothing).
+
+    Raises:
+        ValueError: The bytes are not a CDR PoseArray (wrong encapsulation, cut short), or
+            not `num_poses` poses.
+
+    """
+    stamp_ns, count, offset, order = _pose_array_layout(data)
+    if num_poses is not None and count != num_poses:
+        raise ValueError(f'a PoseArray of {count} poses: this graph has '
+                         f'num_robots = {num_poses}')
+    if count == 0:
+        return stamp_ns, np.zeros((0, 7))
     if offset + 56 * count > len(data):
         raise ValueError(f'PoseArray of {count} poses cut short ({len(data)} bytes)')
     block = np.frombuffer(data, dtype=order + 'f8', count=7 * count, offset=offset)
@@ -132,13 +164,11 @@ def pose_array_rows(data: bytes | bytearray | memoryview,
     left out, as a robot whose pose is missing.
 
     Raises:
-        ValueError: Undecodable bytes, or a frame of another size than `num_robots`.
+        ValueError: Undecodable bytes, or a frame of another size than `num_robots`
+            (refused from its header, before its poses are read).
 
     """
-    stamp_ns, block = decode_pose_array(data)
-    if block.shape[0] != num_robots:
-        raise ValueError(f'a PoseArray of {block.shape[0]} poses: this graph has '
-                         f'num_robots = {num_robots}')
+    stamp_ns, block = decode_pose_array(data, num_robots)
     with np.errstate(invalid='ignore', over='ignore'):
         norm = np.sqrt((block[:, 3:7] ** 2).sum(axis=1))
         good = (np.isfinite(block).all(axis=1)
@@ -156,11 +186,18 @@ def encode_mode_frame(modes: np.ndarray, t_ns: int, frame_id: str = '') -> bytes
     return bytes(buf) + packed
 
 
-def decode_mode_frame(data: bytes | bytearray | memoryview) -> tuple[int, np.ndarray]:
+def decode_mode_frame(data: bytes | bytearray | memoryview,
+                      num_robots: int | None = None) -> tuple[int, np.ndarray]:
     """Return (stamp ns, bits bool (N,)) of a serialized ModeFrame.
 
+    Args:
+        data: The serialized message.
+        num_robots: If given, a frame of another N is refused from its header, before its
+            bits are copied or unpacked.
+
     Raises:
-        ValueError: Undecodable bytes, or fewer bytes than num_robots needs.
+        ValueError: Undecodable bytes, fewer bytes than num_robots needs, or not
+            `num_robots` bits.
 
     """
     stamp_ns, offset, order = _read_header(data, 'ModeFrame')
@@ -168,6 +205,9 @@ def decode_mode_frame(data: bytes | bytearray | memoryview) -> tuple[int, np.nda
     if offset + 8 > len(data):
         raise ValueError(f'ModeFrame cut short ({len(data)} bytes)')
     n, count = struct.unpack_from(order + 'II', data, offset)
+    if num_robots is not None and n != num_robots:
+        raise ValueError(f'a mode frame of {n} bits: this graph has num_robots = '
+                         f'{num_robots}')
     offset += 8
     if offset + count > len(data):
         raise ValueError(f'ModeFrame of {count} bytes cut short ({len(data)} bytes)')

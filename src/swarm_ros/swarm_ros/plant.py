@@ -61,10 +61,12 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import String
+from swarm_core.health import Level
 from swarm_core.initial import closest_pair
 from swarm_core.params import SwarmClfError, validate_poses
 from swarm_interfaces.msg import SwitchingString
 from swarm_ros import topics
+from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.messages import ns_from_time, time_from_ns
 from swarm_ros.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
 from swarm_ros.ros_params import declare, install_guard, Spec
@@ -147,6 +149,13 @@ class PlantNode(Node):
         self._step_stamps: dict[int, int] = {}
         self._wait_text = ''
         self._wait_said = 0.0
+        # Health on /diagnostics: in lockstep the wall time between steps (late past
+        # resend_period), in realtime how late each step came after its period.
+        self.health = NodeHealth(self, 'steps', self.params.T,
+                                 deadline_s=self._values['resend_period'] if self.lockstep
+                                 else None)
+        self.health.idle(True)
+        self._last_step_wall: float | None = None
 
     def start(self) -> None:
         """Describe the run and start its timing; call at the end of a subclass's init."""
@@ -283,6 +292,8 @@ class PlantNode(Node):
             while len(self._step_stamps) > STEP_STAMPS_KEPT:
                 del self._step_stamps[next(iter(self._step_stamps))]
         self._poses_out.publish(self.poses, t_ns)
+        if self._last_publish is None:
+            self.health.idle(False)  # stepping from now on
         self._last_publish = time.monotonic()
         if self.first_stamp_ns is None:
             self.first_stamp_ns = t_ns
@@ -301,6 +312,7 @@ class PlantNode(Node):
         if self.final_step is not None and self.k >= self.final_step:
             self.done = True
             self._timer.cancel()
+            self.health.idle(True)
             self.finish()
             self.publish_info()  # finished, with the steps published
             self._info_pub.wait_for_all_acked(Duration(seconds=FINAL_INFO_ACK_S))
@@ -313,6 +325,11 @@ class PlantNode(Node):
         self._answered[:] = False
         self._string_bits = None
         self._publish_step()
+        now = time.monotonic()
+        if self._last_step_wall is not None:
+            between = now - self._last_step_wall
+            self.health.step(between if self.lockstep else max(0.0, between - self.params.T))
+        self._last_step_wall = now
 
     def _fresh_bits(self) -> np.ndarray:
         """Realtime: bool (N,), True for robots whose bit came within bit_deadline periods.
@@ -323,6 +340,9 @@ class PlantNode(Node):
         """
         window = int(self._values['bit_deadline'])
         fresh = self._bit_step > self.k - window
+        self.health.note('robots on fallback', int((~fresh).sum()),
+                         Level.OK if fresh.all() else Level.WARN,
+                         f'{int((~fresh).sum())} robots without a fresh bit: mode 0')
         if not fresh.all():
             self.fallbacks += 1
             late = np.flatnonzero(~fresh).tolist()

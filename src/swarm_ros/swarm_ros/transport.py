@@ -46,7 +46,8 @@ from swarm_ros.cdr import POSE_ROW_DECODERS
 from swarm_ros.messages import pose_messages
 from swarm_ros.qos import DATA_QOS, SENSOR_POSE_QOS
 
-__all__ = ['ModeInput', 'ModeOutput', 'PoseOutput', 'pose_subscription', 'subscribe_poses']
+__all__ = ['ModeInput', 'ModeOutput', 'PoseOutput', 'pose_subscription', 'subscribe_poses',
+           'take_queued']
 
 
 class PoseOutput:
@@ -98,15 +99,12 @@ class ModeInput:
 
     def _frame(self, data: bytes) -> None:
         try:
-            stamp_ns, bits = decode_mode_frame(data)
+            # A frame of another N is refused from its header: an oversized one costs
+            # nothing more than its arrival.
+            stamp_ns, bits = decode_mode_frame(data, self._n)
         except ValueError as exc:
             self._node.get_logger().warn(f'ignored a mode frame: {exc}',
                                          throttle_duration_sec=5.0)
-            return
-        if bits.size != self._n:
-            self._node.get_logger().warn(
-                f'ignored a mode frame of {bits.size} bits (num_robots = {self._n})',
-                throttle_duration_sec=5.0)
             return
         self._on_frame(stamp_ns, bits)
 
@@ -174,3 +172,21 @@ class ModeOutput:
             pub.publish(Bool(data=bool(bit)))
         if self._frame is not None:
             self._frame.publish(encode_mode_frame(np.asarray(modes, dtype=bool), t_ns))
+
+
+def take_queued(subscription, limit: int = 10_000) -> list:
+    """Take what is queued on `subscription` now, oldest first (raw bytes if it is raw).
+
+    rclpy hands a callback one message at a time, so a node that fell behind (a stall, a
+    slow decision) would otherwise work through its backlog message by message; with
+    this a callback sees everything already waiting and can act on the newest only. At
+    most `limit` messages are taken.
+    """
+    taken = []
+    with subscription.handle:
+        while len(taken) < limit:
+            entry = subscription.handle.take_message(subscription.msg_type, subscription.raw)
+            if entry is None:
+                break
+            taken.append(entry[0])
+    return taken

@@ -105,3 +105,49 @@ def test_a_short_frame_is_refused():
     data = batched.encode_mode_frame(np.ones(20, bool), 0)
     with pytest.raises(ValueError, match='cut short'):
         batched.decode_mode_frame(data[:-1])
+
+
+def _peak_bytes(call) -> int:
+    """Return the peak of what `call()` allocated (tracemalloc sees NumPy's buffers)."""
+    import tracemalloc
+    tracemalloc.start()
+    try:
+        tracemalloc.reset_peak()
+        base = tracemalloc.get_traced_memory()[0]
+        call()
+        return tracemalloc.get_traced_memory()[1] - base
+    finally:
+        tracemalloc.stop()
+
+
+def test_an_oversized_pose_frame_is_refused_from_its_header():
+    """Issue 19, item 9: a frame of 10^6 poses (56 MB) costs no decoding and no copy."""
+    data = batched.encode_pose_array(np.zeros((10**6, 3)), 5, 'world')
+    assert len(data) > 56 * 10**6
+
+    def refuse():
+        with pytest.raises(ValueError, match='a PoseArray of 1000000 poses: this graph has '
+                                             'num_robots = 6'):
+            batched.pose_array_rows(data, 6)
+
+    assert _peak_bytes(refuse) < 10**5
+    assert batched.pose_array_header(data) == (5, 10**6)
+    # Its header alone says so: the same frame cut after its length is refused the same way.
+    with pytest.raises(ValueError, match='of 1000000 poses: this graph'):
+        batched.pose_array_rows(data[:40], 6)
+    # A frame of the right size is still read.
+    stamp, rows, robots = batched.pose_array_rows(data, 10**6)
+    assert stamp == 5 and rows.shape == (10**6, 6) and robots.size == 10**6
+
+
+def test_an_oversized_mode_frame_is_refused_from_its_header():
+    data = batched.encode_mode_frame(np.zeros(8 * 10**6, dtype=bool), 7)
+
+    def refuse():
+        with pytest.raises(ValueError, match='a mode frame of 8000000 bits: this graph has '
+                                             'num_robots = 6'):
+            batched.decode_mode_frame(data, 6)
+
+    assert _peak_bytes(refuse) < 10**5
+    stamp, bits = batched.decode_mode_frame(data)
+    assert stamp == 7 and bits.size == 8 * 10**6
