@@ -95,9 +95,10 @@ def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
         bounds: A rectangle the shield keeps every centre in (`swarm_core.shield.Bounds`,
             or xmin, xmax, ymin, ymax[, margin] in m); only with the shield of a SHIELDED
             strategy.
-        kernel: How clf_ca and clf_track evaluate their law (`swarm_core.laws.KERNELS`):
-            'auto' (compiled from N = AUTO_MIN_N when numba is there), 'numpy', 'numba'
-            (exact, the same bits), or 'tree' (O(N log N), approximate far field).
+        kernel: How clf_ca, clf_track and clf_predictive evaluate their law
+            (`swarm_core.laws.KERNELS`): 'auto' (compiled from N = AUTO_MIN_N when numba
+            is there), 'numpy', 'numba' (exact, the same strings), or 'tree' (O(N log N),
+            approximate far field; clf_ca and clf_track).
 
     Returns:
         LawResult; sigma is the shielded string, v_dot = sum sigma_i g_i of it, and
@@ -124,7 +125,7 @@ def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
     if strategy == 'clf':
         law = plain_law(poses, params, target)
     elif strategy == 'clf_predictive':
-        law = predictive_law(poses, params, target)
+        law = predictive_law(poses, params, target, kernel=kernel)
     else:
         if strategy == 'clf_track' and target is None:
             raise SwarmClfError('target', None, "a point [x, y] (m) for strategy 'clf_track'")
