@@ -14,7 +14,8 @@
 
 """A controller stalled by SIGSTOP in a realtime multi-process graph (issue 19, 3 and 11).
 
-The simulator, the controller and the recorder run as processes, in realtime, N = 6. The
+The simulator, the controller and the recorder run as processes, in realtime, N = 6 (per
+robot and batched) and N = 200 (batched). The
 controller is stopped for 400 ms and continued. It must not act on the poses that queued
 meanwhile: no decision it sends after the stall is on poses older than max_pose_age when
 it is sent (the writer's source timestamp; but for one the signal may catch inside its
@@ -36,6 +37,7 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from swarm_core.initial import arena_for
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_ros import topics
 from swarm_ros.messages import ns_from_time
@@ -46,10 +48,11 @@ STALL_S = 0.4
 T_S = 0.033
 
 
-@pytest.mark.parametrize('transport', ['per_robot', 'batched'])
-def test_a_stalled_controller_drops_its_backlog(tmp_path, transport):
-    config = GraphConfig(seed=3, duration=0.0, timing_mode='realtime', record=False,
-                         bag_dir=str(tmp_path), run_name='stall', transport=transport)
+@pytest.mark.parametrize('transport, n', [('per_robot', 6), ('batched', 6), ('batched', 200)])
+def test_a_stalled_controller_drops_its_backlog(tmp_path, transport, n):
+    config = GraphConfig(num_robots=n, seed=3, duration=0.0, timing_mode='realtime',
+                         record=False, bag_dir=str(tmp_path), run_name='stall',
+                         transport=transport, arena=arena_for(n))
     values = node_parameters(config)
     max_age = values['controller_node'].get('max_pose_age', 0.2)
     procs = {name: subprocess.Popen(node_command(name, values[name]))
