@@ -164,6 +164,9 @@ class ControllerNode(Node):
         self._robot_subs = [] if topics.batched(transport) else self._subs[:n]
         #: Whether the poses are stamped in this node's time (see `_is_old`).
         self._stamps_in_clock = False
+        #: Lockstep: whether the readers of wait_for are matched (then for good).
+        self._readers_ready = not self._values['wait_for']
+        self._held_decision: SwitchingString | None = None
         #: Pose sets dropped as old or superseded in a backlog, in all and since behind.
         self.dropped = 0
         self._behind: dict | None = None
@@ -178,6 +181,7 @@ class ControllerNode(Node):
             self._poll_timer = self.create_timer(
                 min(0.05, self._values['pose_timeout'] / 2), self._poll, clock=steady)
         self._scan_timer = self.create_timer(2.0, self._scan_unknown_robots, clock=steady)
+        self._held_timer = self.create_timer(0.05, self._send_held, clock=steady)
         self._stats_timer = self.create_timer(self._values['stats_period'], self._log_stats,
                                               clock=steady)
         self._known_unknown: set[str] = set()
@@ -592,8 +596,49 @@ class ControllerNode(Node):
         return self._last_xy[stale[keep]], reach
 
     def _publish(self, msg: SwitchingString) -> None:
+        if not self._readers_ready and not self._stamps_in_clock:
+            if self.missing_readers():
+                self._held_decision = msg  # sent once the readers of wait_for are matched
+                return
+            self._readers_ready = True
+        self._held_decision = None
         self._modes_out.publish(msg.modes, ns_from_time(msg.header.stamp))
         self._string_pub.publish(msg)
+
+    def missing_readers(self) -> list[str]:
+        """Return which readers of ``wait_for`` the decisions still wait for (lockstep).
+
+        Each node of ``wait_for`` (the recorder), by name in this namespace, must read the
+        switching string and the bits, and each of this node's writers must be matched
+        with every reader that discovery shows: otherwise the recorder would miss the first
+        decisions that the plant, which sees the recorder, already acted on.
+        """
+        ns = self.get_namespace()
+        missing = []
+        for pub in [self._string_pub, *self._modes_out.publishers]:
+            readers = self.get_subscriptions_info_by_topic(pub.topic_name)
+            names = {(e.node_namespace, e.node_name) for e in readers}
+            absent = [w for w in self._values['wait_for'] if (ns, w) not in names]
+            if absent:
+                missing.append(f'{", ".join(absent)} to read {pub.topic_name}')
+            elif pub.get_subscription_count() < len(readers):
+                missing.append(f'discovery to match all {len(readers)} readers of '
+                               f'{pub.topic_name}')
+            if missing:
+                break
+        return missing
+
+    def _send_held(self) -> None:
+        """Lockstep start: send the held first decision once its readers are matched."""
+        msg = self._held_decision
+        if msg is None:
+            return
+        missing = self.missing_readers()
+        if missing:
+            self.get_logger().info(f'holding the first decision: waiting for {missing[0]}',
+                                   throttle_duration_sec=5.0)
+            return
+        self._publish(msg)
 
     def _scan_unknown_robots(self) -> None:
         """Warn once about pose topics of robots this controller does not know."""

@@ -46,6 +46,7 @@
     shield: true        # collision shield for clf_ca and clf_track; false: the paper's law
     pose_timeout: 0.2   # [s]
     max_stamp_jump: 10.0  # [s]
+    wait_for: []        # lockstep: readers of the first decision, e.g. [metrics_node]
     stale_obstacle_timeout: 5.0  # a silent robot stays an obstacle this long [s]
     stats_period: 10.0  # [s]
     bounds: []          # shield rectangle [xmin, xmax, ymin, ymax] [m]; empty: none

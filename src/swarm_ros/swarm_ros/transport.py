@@ -166,6 +166,11 @@ class ModeOutput:
         self._frame = (node.create_publisher(ModeFrame, topics.MODES_TOPIC, qos)
                        if topics.batched(transport) else None)
 
+    @property
+    def publishers(self) -> list:
+        """Return every publisher: per robot, then the frame (if any)."""
+        return self._robots + ([self._frame] if self._frame is not None else [])
+
     def publish(self, modes, t_ns: int) -> None:
         """Publish the bits `modes` (N,) of the decision stamped `t_ns`."""
         for pub, bit in zip(self._robots, modes):

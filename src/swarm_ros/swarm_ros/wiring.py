@@ -192,6 +192,11 @@ CONTROLLER_SPECS = {
                    "the paper's exact law"),
     'pose_timeout': _POSE_TIMEOUT,
     'max_stamp_jump': _MAX_STAMP_JUMP,
+    'wait_for': Spec((), 'Lockstep: the nodes (by name, in this namespace) that must read '
+                     'the bits and the switching string before the first decision is sent '
+                     '(the graph runners give the recorder, metrics_node); empty: send at '
+                     'once', read_only=True,
+                     array_type=ParameterType.PARAMETER_STRING_ARRAY),
     'stale_obstacle_timeout': Spec(
         5.0, 'A robot whose pose stops arriving stays an obstacle at its last pose, grown by '
         'how far it could have moved since, for this long; then it is dropped [s]',
@@ -484,6 +489,9 @@ def node_parameters(config: GraphConfig) -> dict[str, dict[str, Any]]:
     plant = _plant_parameters(config, robot)
     controller = dict(robot, strategy=config.strategy, shield=config.shield,
                       pose_timeout=pose_timeout)
+    if lockstep and config.record:
+        # The recorder must hold the first decisions too, not only the plant's poses.
+        controller['wait_for'] = ['metrics_node']
     if config.target is not None:
         controller.update(target_x=config.target[0], target_y=config.target[1])
     if config.bounds is not None:
