@@ -69,7 +69,7 @@ def test_a_recorder_whose_plant_died_closes_its_bag_and_says_so(tmp_path):
 
 @pytest.fixture
 def small_disk(tmp_path):
-    """A 512 KiB tmpfs for the test, unmounted after (needs root and mount, else skipped)."""
+    """Mount a 512 KiB tmpfs for the test, unmount it after (needs root, else skipped)."""
     where = tmp_path / 'disk'
     where.mkdir()
     if shutil.which('mount') is None:
@@ -102,3 +102,61 @@ def test_a_full_disk_stops_the_recording_not_the_metrics(small_disk):
     # Readable up to its last complete chunk, and said to be incomplete.
     run = read_run(bag)
     assert 50 < len(run.metrics) < final_step and not run.status.complete
+
+
+def test_a_forged_simulator_info_while_the_poses_flow_splits_no_bag(tmp_path):
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import String
+    from swarm_clf_controller.controller_node import ControllerNode
+    from swarm_clf_controller.metrics_node import MetricsNode
+    from swarm_core.initial import random_poses
+    from swarm_ros.messages import pose_messages
+    from swarm_ros.qos import DATA_QOS, INFO_QOS
+    from geometry_msgs.msg import PoseStamped
+
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        metrics = MetricsNode(context=context, parameter_overrides=[
+            Parameter('bag_dir', value=str(tmp_path)), Parameter('run_name', value='f')])
+        controller = ControllerNode(context=context)
+        plant = rclpy.create_node('fake_plant', context=context)
+        robots = [plant.create_publisher(PoseStamped, f'/robot_{i}/pose', DATA_QOS)
+                  for i in range(6)]
+        info = plant.create_publisher(String, '/swarm/simulator_info', INFO_QOS)
+        executor = SingleThreadedExecutor(context=context)
+        for node in (metrics, controller, plant):
+            executor.add_node(node)
+
+        def describe(run_id: str) -> None:
+            # The run's description, as a plant publishes it.
+            info.publish(String(data=json.dumps({
+                'run_id': run_id, 'num_robots': 6, 'robot_prefix': 'robot',
+                'timing': 'lockstep', 'period_ns': 33_000_000, 'final_step': None,
+                'first_stamp_ns': 0})))
+
+        def steps(ks) -> None:
+            for k in ks:
+                for pub, msg in zip(robots, pose_messages(random_poses(6, seed=k),
+                                                          k * 33_000_000)):
+                    pub.publish(msg)
+                end = time.monotonic() + 0.05
+                while time.monotonic() < end:
+                    executor.spin_once(timeout_sec=0.005)
+
+        describe('real')
+        end = time.monotonic() + 10
+        while time.monotonic() < end and not all(p.get_subscription_count() >= 2
+                                                 for p in robots):
+            executor.spin_once(timeout_sec=0.05)
+        steps(range(0, 30))
+        describe('forged')
+        steps(range(30, 60))
+        assert metrics.runs == 0 and controller.decisions >= 50
+        metrics.close()
+        assert sorted(p.name for p in tmp_path.iterdir()) == ['f']
+    finally:
+        rclpy.try_shutdown(context=context)

@@ -90,6 +90,9 @@ MAX_PENDING = 256
 #: Wall time the recorder holds messages back, at most, until the run record is complete.
 HOLD_S = 2.0
 
+#: Wall time after the poses resume from a pause in which a new run id is taken [s].
+RESUME_WINDOW_S = 3.0
+
 
 class MetricsNode(Node):
     """Metrics and recorder; see the module docstring."""
@@ -119,6 +122,8 @@ class MetricsNode(Node):
         self._early: dict[int, tuple[SwitchingString, float]] = {}
         self._went_back: dict[int, tuple[int, bytes]] = {}
         self._pending_info: bytes | None = None
+        self._last_pose_wall: float | None = None
+        self._resumed_at: float | None = None
         self._reset_run()
         self._metrics_pub = self.create_publisher(SwarmMetrics, topics.METRICS_TOPIC, DATA_QOS)
         self.bag = None
@@ -347,6 +352,7 @@ class MetricsNode(Node):
 
     def _on_pose(self, index: int):
         def handler(data: bytes) -> int:
+            self._pose_arrived()
             try:
                 stamp_ns, row = self._decode(data)
             except ValueError:
@@ -374,6 +380,7 @@ class MetricsNode(Node):
 
     def _on_pose_frame(self, data: bytes) -> int | None:
         """Join a PoseArray's valid poses; return its stamp (None: from the future)."""
+        self._pose_arrived()
         try:
             stamp_ns, rows, robots = pose_array_rows(data, self.num_robots)
         except ValueError:
@@ -419,7 +426,7 @@ class MetricsNode(Node):
             return
         run_id = info.get('run_id')
         if run_id is not None and self._run_id not in (None, run_id):
-            if not self.collector.silent(time.monotonic()):
+            if not self._poses_paused():
                 # The current run's poses still come: one message does not end a run. It
                 # is kept for when the poses themselves say that a new run began.
                 self._pending_info = data
@@ -442,6 +449,27 @@ class MetricsNode(Node):
             if self._strategy is not None:
                 self._release()
         self._take_extent(info)
+
+    def _pose_arrived(self) -> None:
+        """Note a pose's arrival: when the poses resume after a pause, a new plant may run."""
+        now = time.monotonic()
+        if self._last_pose_wall is not None and \
+                now - self._last_pose_wall > self._values['pose_timeout']:
+            self._resumed_at = now
+        self._last_pose_wall = now
+
+    def _poses_paused(self) -> bool:
+        """Whether the poses stopped, or resumed after a pause within RESUME_WINDOW_S.
+
+        A plant's new run id is taken then (a restarted plant: its description may come
+        just after its first poses); while the poses flow on without a pause, one
+        message does not end a run.
+        """
+        now = time.monotonic()
+        if self._last_pose_wall is None or \
+                now - self._last_pose_wall > self._values['pose_timeout']:
+            return True
+        return self._resumed_at is not None and now - self._resumed_at < RESUME_WINDOW_S
 
     def _take_extent(self, info: dict) -> None:
         """Keep the run's extent as the plant describes it (steps 0 to final_step)."""
