@@ -78,7 +78,7 @@ def test_twenty_thousand_steps_keep_their_metrics_after_a_gap(recorder_misses_a_
     published = recorder_misses_a_stretch
     result = run_graph(GraphConfig(num_robots=2, duration=STEPS * SwarmParams().T,
                                    record=False, run_name='long'),
-                       wall_timeout=150.0, log_level='error')
+                       log_level='error')
     assert result.steps == STEPS
     stamps = np.asarray(published, dtype=np.int64)
     assert np.all(np.diff(stamps) > 0), 'metrics out of order or repeated'

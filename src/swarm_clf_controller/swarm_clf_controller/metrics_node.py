@@ -68,7 +68,7 @@ from swarm_core.geometry import poses_from_fields
 from swarm_core.health import Level
 from swarm_core.metrics import compute_metrics
 from swarm_core.packing import delta_star
-from swarm_core.pose_sets import Offer, PoseCollector, PoseSet, StampGuard
+from swarm_core.pose_sets import Offer, PoseCollector, StampGuard
 from swarm_interfaces.msg import ModeFrame, SwarmMetrics, SwitchingString
 from swarm_ros import topics
 from swarm_ros.batched import decode_mode_frame, pose_array_header, pose_array_rows
@@ -120,7 +120,7 @@ class MetricsNode(Node):
         self.last_metrics: SwarmMetrics | None = None
         self._recorded: list[tuple[str, str, object]] = []
         self._early: dict[int, tuple[SwitchingString, float]] = {}
-        self._went_back: dict[int, tuple[int, bytes]] = {}
+        self._went_back: dict[int, tuple[int, bytes, np.ndarray]] = {}
         self._pending_info: bytes | None = None
         self._last_pose_wall: float | None = None
         self._resumed_at: float | None = None
@@ -182,7 +182,9 @@ class MetricsNode(Node):
 
     def _reset_run(self) -> None:
         """Forget everything of the current run (not the pose collector)."""
-        self._sets: dict[int, PoseSet] = {}
+        #: Poses by stamp and robot, until the decision of that stamp is measured: a keyed
+        #: join, since a recorder out of the lockstep loop may get one robot's poses late.
+        self._rows: dict[int, dict[int, np.ndarray]] = {}
         self._strategy: str | None = None
         self._timing: str | None = None
         self._run_id: str | None = None
@@ -361,19 +363,24 @@ class MetricsNode(Node):
                 fate = self.latest.offer(index, stamp_ns, poses_from_fields(row[None])[0],
                                          self.get_clock().now().nanoseconds)
                 return None if fate is Offer.FUTURE else stamp_ns
-            fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
+            fate, _closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
             if fate is Offer.BACKWARDS:
-                self._went_back[index] = (stamp_ns, bytes(data))
+                self._went_back[index] = (stamp_ns, bytes(data), row)
             elif fate is Offer.RESTART:
                 self._new_run(f'the poses went back to stamp {stamp_ns} ns')
                 # The poses that went back first are this run's too (also in the last bag).
-                for i, (stamp, raw) in sorted(self._went_back.items()):
-                    if i != index and stamp == stamp_ns and self.bag is not None:
-                        self._record(self.resolve_topic_name(
-                            topics.pose_topic(i, self._values['robot_prefix'])),
-                            stamp, self.get_clock().now().nanoseconds, raw)
+                for i, (stamp, raw, old_row) in sorted(self._went_back.items()):
+                    if i != index and stamp == stamp_ns:
+                        self._store(i, stamp, old_row)
+                        if self.bag is not None:
+                            self._record(self.resolve_topic_name(
+                                topics.pose_topic(i, self._values['robot_prefix'])),
+                                stamp, self.get_clock().now().nanoseconds, raw)
                 self._went_back = {}
-            self._take(closed)
+            if fate not in (Offer.FUTURE, Offer.SKEWED):
+                # Also a late one (LATE, BACKWARDS to the join): its decision may wait for it.
+                self._store(index, stamp_ns, row)
+                self._try_publish()
             # A pose from the future is stored at the newest stamp seen, not at its own.
             return None if fate is Offer.FUTURE else stamp_ns
         return handler
@@ -392,20 +399,22 @@ class MetricsNode(Node):
             fates = [self.latest.offer(i, stamp_ns, p, now_ns)
                      for i, p in zip(robots.tolist(), poses)]
             return None if Offer.FUTURE in fates else stamp_ns
-        fates, closed = self.collector.offer_frame(robots, stamp_ns, rows, time.monotonic())
+        fates, _closed = self.collector.offer_frame(robots, stamp_ns, rows, time.monotonic())
         if Offer.RESTART in fates:
             self._new_run(f'the poses went back to stamp {stamp_ns} ns')
-            # Of the sets this frame closed, only its own stamp's belongs to the new run.
-            closed = [c for c in closed if c.stamp_ns == stamp_ns][-1:]
-        self._take(closed)
+        for i, fate, row in zip(robots.tolist(), fates, rows):
+            if fate in (Offer.ACCEPTED, Offer.RESTART):
+                self._store(i, stamp_ns, row)
+        self._try_publish()
         return None if Offer.FUTURE in fates else stamp_ns
 
-    def _take(self, closed: list[PoseSet]) -> None:
-        """Keep closed pose sets until their decision is in, then measure them."""
-        for pose_set in closed:
-            if pose_set.present.size >= 2 and pose_set.stamp_ns > self.written_stamp_ns:
-                self._sets[pose_set.stamp_ns] = pose_set
-                self._try_publish(pose_set.stamp_ns)
+    def _store(self, index: int, stamp_ns: int, row: np.ndarray) -> None:
+        """Keep robot `index`'s pose of `stamp_ns` until that step's decision is measured."""
+        if stamp_ns <= self.written_stamp_ns:
+            return
+        self._rows.setdefault(stamp_ns, {})[index] = row
+        while len(self._rows) > MAX_PENDING:
+            del self._rows[min(self._rows)]
 
     def _on_info(self, data: bytes) -> None:
         """Add the simulator's seed, duration and timing to the bag's metadata.
@@ -611,7 +620,7 @@ class MetricsNode(Node):
                 self._measure_on_clock(stamp, msg)
             else:
                 self._strings[stamp] = (msg, time.monotonic())
-                self._try_publish(stamp)
+                self._try_publish()
         return stamp
 
     def _measure_on_clock(self, stamp_ns: int, decision: SwitchingString) -> None:
@@ -628,20 +637,36 @@ class MetricsNode(Node):
             self.publish_metrics(stamp_ns, clocked.present[decided], clocked.poses[decided],
                                  decision)
 
-    def _try_publish(self, stamp_ns: int) -> None:
-        """Publish the metrics of `stamp_ns` once its decision and its pose set are in."""
-        entry = self._strings.get(stamp_ns)
-        pose_set = self._sets.get(stamp_ns)
-        if entry is None or pose_set is None:
-            return
-        string = entry[0]
-        decided = ~np.isin(pose_set.present, np.asarray(string.stale, dtype=np.int64))
-        self._sets = {s: p for s, p in self._sets.items() if s > stamp_ns}
-        self._strings = {s: e for s, e in self._strings.items() if s > stamp_ns}
-        if decided.sum() < 2:
-            return  # not a step (a lone robot, or a bad clock): nothing to measure
-        self.publish_metrics(stamp_ns, pose_set.present[decided],
-                             poses_from_fields(pose_set.rows[decided]), string)
+    def _try_publish(self) -> None:
+        """Measure, in stamp order, each decision whose robots' poses are all in.
+
+        A decision waits for the poses of every robot it decided on (all but its stale
+        ones) at its stamp, at most pose_timeout; then it is measured on those that came
+        (at least two), or skipped with a warning. The metrics thus go out in stamp order
+        and none is skipped because one robot's poses reached this node late.
+        """
+        now = time.monotonic()
+        while self._strings:
+            stamp = min(self._strings)
+            string, since = self._strings[stamp]
+            stale = {int(i) for i in string.stale}
+            rows = self._rows.get(stamp, {})
+            decided = [i for i in range(self.num_robots) if i not in stale]
+            have = [i for i in decided if i in rows]
+            if len(have) < len(decided) and now - since <= self._values['pose_timeout']:
+                return
+            del self._strings[stamp]
+            for old in [s for s in self._rows if s <= stamp]:
+                del self._rows[old]
+            if len(have) < 2:
+                if len(decided) >= 2:
+                    self.get_logger().warn(
+                        f'no poses of stamp {stamp} ns within {self._values["pose_timeout"]}'
+                        ' s after its decision: no metrics for that step',
+                        throttle_duration_sec=5.0)
+                continue  # not a step (a lone robot, or a bad clock): nothing to measure
+            poses = poses_from_fields(np.stack([rows[i] for i in have]))
+            self.publish_metrics(stamp, np.asarray(have, dtype=np.int64), poses, string)
 
     def _expire(self) -> None:
         """Close pose sets that waited longer than pose_timeout; drop stale waiting work.
@@ -654,19 +679,12 @@ class MetricsNode(Node):
         self._check_end()
         if self.done:
             return
-        pose_set = self.collector.poll(time.monotonic())
-        if pose_set is not None:
-            self._take([pose_set])
-        for stamp in sorted(self._sets)[:-MAX_PENDING]:
-            del self._sets[stamp]
+        self.collector.poll(time.monotonic())  # the join's own timeouts
         now = time.monotonic()
         self._early = {s: e for s, e in self._early.items() if now - e[1] <= HOLD_S}
-        for stamp, (_msg, since) in sorted(self._strings.items()):
-            if stamp not in self._sets and now - since > self._values['pose_timeout']:
-                self.get_logger().warn(
-                    f'no pose set of stamp {stamp} ns within {self._values["pose_timeout"]} s '
-                    'after its decision: no metrics for that step', throttle_duration_sec=5.0)
-                del self._strings[stamp]
+        self._try_publish()  # decisions whose poses did not all come within pose_timeout
+        while len(self._strings) > MAX_PENDING:
+            del self._strings[min(self._strings)]
 
     def publish_metrics(self, stamp_ns: int, present: np.ndarray, poses: np.ndarray,
                         decision: SwitchingString) -> None:
