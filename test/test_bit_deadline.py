@@ -111,3 +111,26 @@ def test_a_frame_answering_an_older_step_is_not_fresh():
     frames, fallbacks = _run(2, stale=True, seconds=0.8)
     # Two periods allowed: the late decisions count, and the robots move.
     assert np.median(_moved(frames, False)) > 1e-3
+
+
+def test_a_realtime_plant_offers_no_clock_it_never_publishes():
+    context = Context()
+    rclpy.init(context=context)
+    try:
+        plant = SimulatorNode(context=context, parameter_overrides=[
+            Parameter('timing_mode', value='realtime'), Parameter('duration', value=0.0)])
+        lockstep = SimulatorNode(context=context, namespace='/other')
+        assert plant.count_publishers('/clock') == 1  # the lockstep one, in /other
+        assert [e.node_namespace for e in plant.get_publishers_info_by_topic('/clock')] == [
+            '/other']
+        lockstep.destroy_node()
+        plant.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+
+
+def test_every_strategy_is_named_in_the_parameter_description():
+    from swarm_core.strategies import STRATEGIES
+    from swarm_ros.wiring import CONTROLLER_SPECS
+    text = CONTROLLER_SPECS['strategy'].description
+    assert all(name in text for name in STRATEGIES), text
