@@ -144,6 +144,15 @@ def test_an_array_parameter_is_an_empty_array_of_its_type_and_read_only(
     assert not result.successful
 
 
+def test_describe_shows_the_rule_a_range_cannot_express(graph):
+    g = graph()
+    start(g, 'controller_node')
+    described = g.call(DescribeParameters, '/controller_node/describe_parameters',
+                       DescribeParameters.Request(names=['d_min', 'strategy'])).descriptors
+    assert described[0].additional_constraints == '2 r <= d_min < d_bar'
+    assert described[1].additional_constraints.startswith('one of: clf, ')
+
+
 def test_the_check_catches_a_parameter_without_value(graph):
     g = graph()
     node = g.add(Node('unset_node', context=g.context))

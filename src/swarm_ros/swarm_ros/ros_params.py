@@ -50,7 +50,9 @@ class Spec:
     """One node parameter: default, description (with unit) and allowed range.
 
     An array parameter names its element type in `array_type` (a ParameterType, e.g.
-    PARAMETER_DOUBLE_ARRAY) and has a tuple default, usually ``()``.
+    PARAMETER_DOUBLE_ARRAY) and has a tuple default, usually ``()``. `rule` is the full
+    rule where the static range cannot say it (``2 r <= d_min < d_bar``): ``ros2 param
+    describe`` shows it as the additional constraints.
     """
 
     default: Any
@@ -60,6 +62,7 @@ class Spec:
     choices: Sequence[str] | None = None
     read_only: bool = False
     array_type: int | None = None
+    rule: str | None = None
 
 
 def descriptor(name: str, spec: Spec) -> ParameterDescriptor:
@@ -72,6 +75,8 @@ def descriptor(name: str, spec: Spec) -> ParameterDescriptor:
         desc.type = _TYPES[type(spec.default)]
     if spec.choices:
         desc.additional_constraints = 'one of: ' + ', '.join(spec.choices)
+    elif spec.rule:
+        desc.additional_constraints = spec.rule
     if spec.low is not None or spec.high is not None:
         if isinstance(spec.default, int) and not isinstance(spec.default, bool):
             desc.integer_range = [IntegerRange(

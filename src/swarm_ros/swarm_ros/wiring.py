@@ -35,6 +35,7 @@ start the graph through these two.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field, fields
 import json
 from pathlib import Path
@@ -76,7 +77,8 @@ def _robot_specs() -> dict[str, Spec]:
     for info in PARAMETER_INFO.values():
         text = f'{info.description} [{info.unit}]' if info.unit else info.description
         specs[info.name] = Spec(getattr(defaults, info.name), f'{text}; rule: {info.constraint}',
-                                info.minimum, info.maximum, choices=info.choices or None)
+                                info.minimum, info.maximum, choices=info.choices or None,
+                                rule=info.constraint)
     specs['num_robots'] = Spec(6, 'Number of robots N', 2, 10_000, read_only=True)
     specs['robot_prefix'] = Spec(
         'robot', 'Namespace prefix of the robot topics (/<prefix>_<i>/...)', read_only=True)
@@ -371,8 +373,7 @@ def node_specs(node: str) -> dict[str, Spec]:
 
 
 def _read_only(spec: Spec) -> Spec:
-    return Spec(spec.default, spec.description, spec.low, spec.high, spec.choices, True,
-                spec.array_type)
+    return dataclasses.replace(spec, read_only=True)
 
 
 def robot_params(values: Mapping[str, Any]) -> SwarmParams:
