@@ -96,10 +96,12 @@ def stop(proc: subprocess.Popen) -> None:
     assert proc.wait(timeout=30) == 0
 
 
-@pytest.mark.parametrize('timing, transport', [('lockstep', 'per_robot'),
-                                               ('realtime', 'per_robot'),
-                                               ('lockstep', 'batched')])
-def test_any_one_node_restarted_and_the_graph_resumes(tmp_path, timing, transport):
+@pytest.mark.parametrize('timing, transport, kill', [('lockstep', 'per_robot', False),
+                                                     ('realtime', 'per_robot', False),
+                                                     ('lockstep', 'batched', False),
+                                                     ('lockstep', 'per_robot', True)])
+def test_any_one_node_restarted_and_the_graph_resumes(tmp_path, timing, transport, kill):
+    """Restart each node in turn (the simulator by SIGKILL where `kill`)."""
     config = GraphConfig(seed=SEED, duration=0.0, timing_mode=timing, bag_dir=str(tmp_path),
                          run_name='r', transport=transport)
     values = node_parameters(config)
@@ -113,7 +115,12 @@ def test_any_one_node_restarted_and_the_graph_resumes(tmp_path, timing, transpor
         phases = []
         for node in ('simulator_node', 'controller_node', 'metrics_node'):
             before = max(stamp for _, stamp in watcher.got)
-            stop(procs[node])
+            if kill and node == 'simulator_node':
+                # Killed: no goodbye to discovery; the old bag must still hold only its run.
+                procs[node].kill()
+                procs[node].wait(timeout=30)
+            else:
+                stop(procs[node])
             restarted = time.monotonic()
             procs[node] = subprocess.Popen(commands[node])
             if node == 'simulator_node' and lockstep:
