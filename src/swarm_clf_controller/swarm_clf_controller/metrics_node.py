@@ -90,6 +90,9 @@ MAX_PENDING = 256
 #: Wall time the recorder holds messages back, at most, until the run record is complete.
 HOLD_S = 2.0
 
+#: Poses (robots x stamps) the recorder keeps for decisions still to come, at most.
+ROW_BUDGET = 200_000
+
 #: Wall time after the poses resume from a pause in which a new run id is taken [s].
 RESUME_WINDOW_S = 3.0
 
@@ -185,6 +188,9 @@ class MetricsNode(Node):
         #: Poses by stamp and robot, until the decision of that stamp is measured: a keyed
         #: join, since a recorder out of the lockstep loop may get one robot's poses late.
         self._rows: dict[int, dict[int, np.ndarray]] = {}
+        #: The newest stamp of each robot's poses: its topic is in order, so a robot past
+        #: a stamp will never bring that stamp's pose.
+        self._robot_newest = np.full(self.num_robots, np.iinfo(np.int64).min, dtype=np.int64)
         self._strategy: str | None = None
         self._timing: str | None = None
         self._run_id: str | None = None
@@ -205,6 +211,7 @@ class MetricsNode(Node):
         self._tallies: dict[str, StepTally] = {}
         self._end_due: float | None = None
         self._plant_gone: float | None = None
+        self._complete_since: float | None = None
         self._plant_seen = False
         #: The completeness record of the bag, once its run ended.
         self.completeness: dict | None = None
@@ -410,10 +417,11 @@ class MetricsNode(Node):
 
     def _store(self, index: int, stamp_ns: int, row: np.ndarray) -> None:
         """Keep robot `index`'s pose of `stamp_ns` until that step's decision is measured."""
+        self._robot_newest[index] = max(self._robot_newest[index], stamp_ns)
         if stamp_ns <= self.written_stamp_ns:
             return
         self._rows.setdefault(stamp_ns, {})[index] = row
-        while len(self._rows) > MAX_PENDING:
+        while len(self._rows) > max(MAX_PENDING, ROW_BUDGET // self.num_robots):
             del self._rows[min(self._rows)]
 
     def _on_info(self, data: bytes) -> None:
@@ -519,10 +527,16 @@ class MetricsNode(Node):
             return
         expected = extent.expected_steps
         tallies = [self._tallies.get(topic) for topic in self._per_step]
-        if all(t is not None and t.count >= expected for t in tallies):
-            self._finish('complete')
-            return
         now = time.monotonic()
+        if all(t is not None and t.count >= expected for t in tallies):
+            # Every step is in; the plant's last description (finished, the steps it
+            # published) goes into the bag too, if it comes within end_timeout.
+            if self._complete_since is None:
+                self._complete_since = now
+            if extent.published is not None or \
+                    now - self._complete_since > self._values['end_timeout']:
+                self._finish('complete')
+            return
         if self._end_due is None and self._end_is_due(extent, tallies):
             self._end_due = now
         if self._end_due is not None and now - self._end_due > self._values['end_timeout']:
@@ -640,10 +654,11 @@ class MetricsNode(Node):
     def _try_publish(self) -> None:
         """Measure, in stamp order, each decision whose robots' poses are all in.
 
-        A decision waits for the poses of every robot it decided on (all but its stale
-        ones) at its stamp, at most pose_timeout; then it is measured on those that came
-        (at least two), or skipped with a warning. The metrics thus go out in stamp order
-        and none is skipped because one robot's poses reached this node late.
+        A decision waits for the pose of every robot it decided on (all but its stale ones)
+        at its stamp, until that robot's poses have passed the stamp (each robot's poses
+        come in order, so that one is lost) or pose_timeout; then it is measured on those
+        that came (at least two), or skipped with a warning. The metrics thus go out in
+        stamp order and none is skipped because one robot's poses reached this node late.
         """
         now = time.monotonic()
         while self._strings:
@@ -653,7 +668,8 @@ class MetricsNode(Node):
             rows = self._rows.get(stamp, {})
             decided = [i for i in range(self.num_robots) if i not in stale]
             have = [i for i in decided if i in rows]
-            if len(have) < len(decided) and now - since <= self._values['pose_timeout']:
+            waiting = [i for i in decided if i not in rows and self._robot_newest[i] <= stamp]
+            if waiting and now - since <= self._values['pose_timeout']:
                 return
             del self._strings[stamp]
             for old in [s for s in self._rows if s <= stamp]:
@@ -683,7 +699,7 @@ class MetricsNode(Node):
         now = time.monotonic()
         self._early = {s: e for s, e in self._early.items() if now - e[1] <= HOLD_S}
         self._try_publish()  # decisions whose poses did not all come within pose_timeout
-        while len(self._strings) > MAX_PENDING:
+        while len(self._strings) > max(MAX_PENDING, ROW_BUDGET // self.num_robots):
             del self._strings[min(self._strings)]
 
     def publish_metrics(self, stamp_ns: int, present: np.ndarray, poses: np.ndarray,
