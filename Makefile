@@ -81,7 +81,7 @@ sweep: $(STAMPS)/build
 # ROS_DOMAIN_ID: each pytest run holds a domain that no other process on the machine uses
 # (swarm_ros.domains) for as long as it runs, unless the caller set ROS_DOMAIN_ID.
 test: $(STAMPS)/build
-	$(ENV); for pkg in swarm_core swarm_ros swarm_kinematic_sim swarm_clf_controller swarm_robots \
+	$(ENV); for pkg in swarm_core swarm_ros swarm_kinematic_sim swarm_clf_controller swarm_analysis swarm_recorder swarm_robots \
 	  swarm_robotarium swarm_bringup; do \
 	  (cd src/$$pkg && $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q --durations=15 test) || exit $$?; \
 	done

@@ -57,8 +57,8 @@ os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 import numpy as np  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 import rclpy.utilities  # noqa: E402
+from swarm_analysis.bag_io import read_run  # noqa: E402
 from swarm_bringup import lockstep  # noqa: E402
-from swarm_clf_controller.bag_io import read_run  # noqa: E402
 from swarm_core.initial import random_poses  # noqa: E402
 from swarm_core.params import SwarmParams  # noqa: E402
 from swarm_core.strategies import decide  # noqa: E402

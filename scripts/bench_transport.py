@@ -52,8 +52,8 @@ import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from swarm_analysis.bag_io import iter_raw_messages, read_run  # noqa: E402
 from swarm_bringup import lockstep  # noqa: E402
-from swarm_clf_controller.bag_io import iter_raw_messages, read_run  # noqa: E402
 from swarm_core.initial import arena_for  # noqa: E402
 from swarm_interfaces.msg import SwitchingString  # noqa: E402
 from swarm_ros import topics  # noqa: E402

@@ -119,7 +119,7 @@ def _graph_test(job: dict) -> dict:
            'initial_poses': result.plant_info['initial_poses']}
     if job['barrier'] == 'none':
         # The core, seeing what a PoseStamped carries, driving rps directly.
-        from swarm_clf_controller.bag_io import read_run
+        from swarm_analysis.bag_io import read_run
         run = read_run(out['bag'])
         shield_bounds = Bounds(*bounds, params.r) if bounds else None
         ref = RpsPlant(np.array(out['initial_poses']), params)
@@ -140,7 +140,7 @@ def _graph_test(job: dict) -> dict:
 
 def _bag_errors(bag: str) -> dict | None:
     """Return rps's error counts of the last /swarm/simulator_info in a bag, or None."""
-    from swarm_clf_controller.bag_io import iter_raw_messages, make_typestore
+    from swarm_analysis.bag_io import iter_raw_messages, make_typestore
     messages, _ = iter_raw_messages(bag)
     store = make_typestore()
     last = None
@@ -186,7 +186,7 @@ def _printed_errors(text: str) -> dict:
 
 def _series(name: str, poses: np.ndarray, modes: np.ndarray, params):
     """Return a TimeSeries of a run known by its poses (K, N, 3) at 0, T, 2 T, ..."""
-    from swarm_clf_controller.analysis import TimeSeries
+    from swarm_analysis.analysis import TimeSeries
     from swarm_core.metrics import compute_metrics
     m = compute_metrics(poses, params)
     k = poses.shape[0]
@@ -200,7 +200,7 @@ def _series(name: str, poses: np.ndarray, modes: np.ndarray, params):
 
 
 def _submission_summary(name: str, path: str, seed: int, series, poses, params):
-    from swarm_clf_controller.analysis import collision_events, RunSummary, time_to_kappa1
+    from swarm_analysis.analysis import collision_events, RunSummary, time_to_kappa1
     events, steps = collision_events(poses, params.r)
     return RunSummary(
         path=path, name=name, strategy='clf_ca', num_robots=poses.shape[1], seed=seed,
@@ -222,8 +222,8 @@ def _write_row(out: Path, summaries, series, errors: list[dict], label: str,
     A committed file whose values the new ones equal up to float rounding (another CPU
     rounds in the 16th digit) is kept as it is: `stable_files.write_stable`.
     """
-    from swarm_clf_controller import analysis, figures
-    from swarm_clf_controller.stable_files import write_stable
+    from swarm_analysis import analysis, figures
+    from swarm_analysis.stable_files import write_stable
     summary = analysis.summarize(summaries)
     out.mkdir(parents=True, exist_ok=True)
     document = summary.as_dict()
@@ -345,8 +345,8 @@ def main(argv=None) -> int:
                 results[row].append(future.result())
                 print(f'{row} test {k + 1}/{args.tests} done', file=sys.stderr, flush=True)
     runs_wall = time.perf_counter() - start
-    from swarm_clf_controller import analysis
-    from swarm_clf_controller.bag_io import read_run
+    from swarm_analysis import analysis
+    from swarm_analysis.bag_io import read_run
     out = Path(args.out)
     groups = {}
     notes = []

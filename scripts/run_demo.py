@@ -136,7 +136,7 @@ def main(argv=None) -> int:
         return code
     print(f'\ngraph finished: {args.duration} s simulated in {wall:.1f} s wall '
           f'({args.duration / wall:.1f} x real time); bag: {bag}\n', flush=True)
-    from swarm_clf_controller.analyze_cli import main as analyze
+    from swarm_analysis.analyze_cli import main as analyze
     return analyze([str(bag), '--figures', '--animate', '--out', f'{bag}_analysis'])
 
 

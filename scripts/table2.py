@@ -32,8 +32,8 @@ import platform
 import sys
 import time
 
+from swarm_analysis.analyze_cli import main as analyze
 from swarm_bringup.experiment import run_experiment
-from swarm_clf_controller.analyze_cli import main as analyze
 
 PAPER = {  # Table 2 of the paper: average metrics over 100 simulations
     'sa': {'delta': 197.4, 'delta_tilde': None, 'eta': None},

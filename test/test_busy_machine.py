@@ -144,7 +144,7 @@ def test_a_recorder_two_seconds_late_in_realtime_names_the_steps_it_missed(tmp_p
         assert first == 0 and abs((last + 1) - missed) <= max(3, missed // 5), miss
     assert '/robot_0/pose' in err and 'misses steps' in err
     analyzed = subprocess.run(
-        [sys.executable, '-m', 'swarm_clf_controller.analyze_cli', str(tmp_path / 'late'),
+        [sys.executable, '-m', 'swarm_analysis.analyze_cli', str(tmp_path / 'late'),
          '--out', str(tmp_path / 'late_analysis')], capture_output=True, text=True,
         timeout=120)
     assert analyzed.returncode != 0

@@ -22,9 +22,9 @@ import os
 
 import numpy as np
 import pytest
+from swarm_analysis.bag_io import read_run
 from swarm_bringup import experiment
 from swarm_bringup.experiment import main, run_experiment
-from swarm_clf_controller.bag_io import read_run
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmClfError, SwarmParams

@@ -29,11 +29,11 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from std_msgs.msg import Bool
 from swarm_clf_controller.controller_node import ControllerNode
-from swarm_clf_controller.metrics_node import MetricsNode
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmClfError
 from swarm_interfaces.msg import SwitchingString
 from swarm_kinematic_sim.simulator_node import SimulatorNode
+from swarm_recorder.metrics_node import MetricsNode
 from swarm_ros.messages import pose_messages
 from swarm_ros.qos import DATA_QOS
 
@@ -307,7 +307,7 @@ def test_a_change_of_law_with_a_pair_below_d_min_says_what_keeps_it_apart(contex
 def test_the_recorder_ignores_the_simulator_info_of_another_graph(context, tmp_path):
     import json as json_module
     from std_msgs.msg import String
-    from swarm_clf_controller.bag_io import read_run
+    from swarm_analysis.bag_io import read_run
     from swarm_ros.messages import time_from_ns
     from swarm_ros.qos import INFO_QOS
     metrics = make(MetricsNode, context, bag_dir=str(tmp_path), run_name='mixed')

@@ -23,8 +23,8 @@ import time
 
 import numpy as np
 import pytest
+from swarm_analysis.bag_io import iter_raw_messages, make_typestore, read_run
 from swarm_bringup.lockstep import run_graph
-from swarm_clf_controller.bag_io import iter_raw_messages, make_typestore, read_run
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.links import LinkConfig
@@ -150,7 +150,7 @@ def test_realtime_mode_steps_on_the_wall_clock_and_is_recorded(tmp_path):
     from rclpy.context import Context
     from rclpy.parameter import Parameter
     from swarm_clf_controller.controller_node import ControllerNode
-    from swarm_clf_controller.metrics_node import MetricsNode
+    from swarm_recorder.metrics_node import MetricsNode
     from swarm_ros.executors import make_executor
     from swarm_kinematic_sim.simulator_node import SimulatorNode
 
@@ -206,7 +206,7 @@ def test_the_recorded_v_follows_the_controllers_strategy_at_runtime(tmp_path):
     from rclpy.context import Context
     from rclpy.parameter import Parameter
     from swarm_clf_controller.controller_node import ControllerNode
-    from swarm_clf_controller.metrics_node import MetricsNode
+    from swarm_recorder.metrics_node import MetricsNode
     from swarm_core.strategies import decide
     from swarm_kinematic_sim.simulator_node import SimulatorNode
     from swarm_ros.executors import make_executor

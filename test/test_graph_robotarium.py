@@ -20,8 +20,8 @@ from collections import Counter
 
 import numpy as np
 import pytest
+from swarm_analysis.bag_io import read_run
 from swarm_bringup.lockstep import run_graph
-from swarm_clf_controller.bag_io import read_run
 from swarm_core.geometry import transmit_poses
 from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.strategies import decide

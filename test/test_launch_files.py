@@ -42,11 +42,11 @@ import rclpy
 from rclpy.context import Context
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.markers_node import MarkersNode
-from swarm_clf_controller.metrics_node import MetricsNode
-from swarm_clf_controller.replay_node import ReplayNode
 from swarm_core.params import SwarmClfError
 from swarm_core.strategies import STRATEGIES
 from swarm_kinematic_sim.simulator_node import SimulatorNode
+from swarm_recorder.metrics_node import MetricsNode
+from swarm_recorder.replay_node import ReplayNode
 from swarm_ros import topics, wiring
 import yaml
 

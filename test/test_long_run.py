@@ -26,9 +26,9 @@ import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message
 from swarm_bringup.lockstep import run_graph
-from swarm_clf_controller import metrics_node
 from swarm_core.params import SwarmParams
 from swarm_interfaces.msg import SwitchingString
+from swarm_recorder import metrics_node
 from swarm_ros.cdr import decode_pose
 from swarm_ros.messages import ns_from_time
 from swarm_ros.wiring import GraphConfig

@@ -26,8 +26,8 @@ import signal
 import subprocess
 
 import numpy as np
+from swarm_analysis.bag_io import read_run
 from swarm_bringup.lockstep import run_graph
-from swarm_clf_controller.bag_io import read_run
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmParams

@@ -25,10 +25,10 @@ from rclpy.context import Context
 from rclpy.parameter import Parameter
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.markers_node import MarkersNode
-from swarm_clf_controller.metrics_node import MetricsNode
-from swarm_clf_controller.replay_node import ReplayNode
 from swarm_core.params import SwarmParams
 from swarm_kinematic_sim.simulator_node import SimulatorNode
+from swarm_recorder.metrics_node import MetricsNode
+from swarm_recorder.replay_node import ReplayNode
 from swarm_robotarium.plant_node import RobotariumPlantNode
 from swarm_robots.cmd_vel_adapter import CmdVelAdapter
 from swarm_ros import wiring

@@ -85,7 +85,7 @@ def small_disk(tmp_path):
 
 def test_a_full_disk_stops_the_recording_not_the_metrics(small_disk):
     from swarm_bringup.lockstep import run_graph
-    from swarm_clf_controller.bag_io import read_run
+    from swarm_analysis.bag_io import read_run
     duration = 20.0
     result = run_graph(GraphConfig(duration=duration, bag_dir=str(small_disk),
                                    run_name='full'))
@@ -111,7 +111,7 @@ def test_a_forged_simulator_info_while_the_poses_flow_splits_no_bag(tmp_path):
     from rclpy.parameter import Parameter
     from std_msgs.msg import String
     from swarm_clf_controller.controller_node import ControllerNode
-    from swarm_clf_controller.metrics_node import MetricsNode
+    from swarm_recorder.metrics_node import MetricsNode
     from swarm_core.initial import random_poses
     from swarm_ros.messages import pose_messages
     from swarm_ros.qos import DATA_QOS, INFO_QOS

@@ -31,14 +31,14 @@ import rclpy
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_clf_controller.analysis import check_metrics
-from swarm_clf_controller.analyze_cli import main as analyze
-from swarm_clf_controller.bag_io import read_run, run_info_value
+from swarm_analysis.analysis import check_metrics
+from swarm_analysis.analyze_cli import main as analyze
+from swarm_analysis.bag_io import read_run, run_info_value
 from swarm_clf_controller.controller_node import ControllerNode
-from swarm_clf_controller.replay_node import ReplayNode
 from swarm_core.laws import pair_potential
 from swarm_core.params import SwarmParams
 from swarm_interfaces.msg import SwitchingString
+from swarm_recorder.replay_node import ReplayNode
 from swarm_ros import topics
 from swarm_ros.executors import make_executor
 from swarm_ros.qos import DATA_QOS

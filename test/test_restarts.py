@@ -33,7 +33,7 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from swarm_clf_controller.bag_io import read_run
+from swarm_analysis.bag_io import read_run
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmParams
@@ -162,7 +162,9 @@ def test_any_one_node_restarted_and_the_graph_resumes(tmp_path, timing, transpor
         assert runs[0].pose_stamps_ns[0] == 0 and runs[1].pose_stamps_ns[0] == 0
         assert runs[2].pose_stamps_ns[0] > 0
         params = SwarmParams()
-        steps = max(int(run.pose_stamps_ns[-1] // PERIOD_NS) for run in runs) + 1
+        # A bag cut by a signal may end with a decision whose poses it did not get.
+        steps = max(int(max(run.pose_stamps_ns[-1], run.switching.stamps_ns[-1]) // PERIOD_NS)
+                    for run in runs) + 1
         core = rollout(random_poses(6, seed=SEED, params=params), params, 'clf_ca', steps,
                        observe=transmit_poses)
         for run in runs:

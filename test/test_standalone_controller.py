@@ -15,9 +15,10 @@
 """The controller stands alone: built without the simulator, it drives a swarm.
 
 ``colcon build --packages-up-to swarm_clf_controller`` into a fresh build and install
-folder must leave the simulator out; the controller and metrics nodes of that install
-then run a short lockstep run against the simulator of the workspace's own install, in
-processes whose environment holds only the venv and that one install.
+folder must leave out the simulator, the recorder and the offline tooling (swarm_analysis,
+the one package that needs matplotlib); the controller of that install then drives a short
+lockstep run of the workspace's own simulator and recorder, in a process whose environment
+holds only the venv and that one install.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ import subprocess
 
 from conftest import WORKSPACE
 import pytest
-from swarm_clf_controller.bag_io import read_run
+from swarm_analysis.bag_io import read_run
 from swarm_ros.wiring import GraphConfig, node_command, node_parameters
 
 UP_TO = ('swarm_core', 'swarm_interfaces', 'swarm_ros', 'swarm_clf_controller')
@@ -78,14 +79,15 @@ def test_the_controller_needs_neither_simulator_nor_runners(controller_install):
     assert built == sorted(UP_TO)
     env = clean_env(install)
     probe = subprocess.run(
-        ['python', '-c', 'import importlib.util as u; import swarm_clf_controller.controller_node,'
-         ' swarm_clf_controller.metrics_node; print(u.find_spec("swarm_kinematic_sim"))'],
+        ['python', '-c', 'import importlib.util as u; import swarm_clf_controller.controller_node;'
+         ' print([u.find_spec(p) for p in ("swarm_kinematic_sim", "swarm_recorder",'
+         ' "swarm_analysis")])'],
         env=env, capture_output=True, text=True, timeout=60)
     assert probe.returncode == 0, probe.stderr
-    assert probe.stdout.strip() == 'None'
+    assert probe.stdout.strip() == '[None, None, None]'
 
 
-def test_controller_and_metrics_from_that_install_drive_a_swarm(controller_install, tmp_path):
+def test_the_controller_from_that_install_drives_a_swarm(controller_install, tmp_path):
     install, _ = controller_install
     env = clean_env(install)
     duration = 2.0
@@ -106,7 +108,7 @@ def test_controller_and_metrics_from_that_install_drive_a_swarm(controller_insta
         return proc
 
     try:
-        metrics = start('metrics_node', env)
+        metrics = start('metrics_node', None)
         controller = start('controller_node', env)
         simulator = start('simulator_node', None)
         assert simulator.wait(timeout=120) == 0

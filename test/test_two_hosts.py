@@ -33,7 +33,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from swarm_clf_controller.bag_io import read_run
+from swarm_analysis.bag_io import read_run
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmParams

@@ -30,11 +30,13 @@ from rclpy.serialization import deserialize_message, serialize_message
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 
 PACKAGES = ('swarm_interfaces', 'swarm_core', 'swarm_ros', 'swarm_kinematic_sim',
-            'swarm_clf_controller', 'swarm_robots', 'swarm_robotarium', 'swarm_bringup')
+            'swarm_clf_controller', 'swarm_analysis', 'swarm_recorder', 'swarm_robots',
+            'swarm_robotarium', 'swarm_bringup')
 EXECUTABLES = {
     'swarm_kinematic_sim': ('simulator_node',),
-    'swarm_clf_controller': ('controller_node', 'metrics_node', 'markers_node',
-                             'replay_node'),
+    'swarm_clf_controller': ('controller_node', 'markers_node'),
+    'swarm_analysis': ('swarm_analyze',),
+    'swarm_recorder': ('metrics_node', 'replay_node'),
     'swarm_robots': ('cmd_vel_adapter',),
     'swarm_robotarium': ('robotarium_plant', 'swarm_robotarium_submission'),
 }

@@ -12,6 +12,8 @@
   <exec_depend>swarm_ros</exec_depend>
   <exec_depend>swarm_kinematic_sim</exec_depend>
   <exec_depend>swarm_clf_controller</exec_depend>
+  <exec_depend>swarm_analysis</exec_depend>
+  <exec_depend>swarm_recorder</exec_depend>
   <exec_depend>swarm_robotarium</exec_depend>
   <exec_depend>swarm_robots</exec_depend>
   <exec_depend>python3-dask</exec_depend>

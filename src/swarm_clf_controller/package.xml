@@ -3,7 +3,7 @@
 <package format="3">
   <name>swarm_clf_controller</name>
   <version>0.1.0</version>
-  <description>Central switched-CLF aggregation controller (ICINCO 2022) with the SA baseline, the metrics recorder that writes MCAP bags, and offline analysis and replay of those bags.</description>
+  <description>Central switched-CLF aggregation controller node (ICINCO 2022) with the SA baseline, and the markers node that draws the swarm for RViz and Foxglove.</description>
   <maintainer email="swarm-clf@example.com">swarm_clf developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -20,11 +20,6 @@
   <exec_depend>swarm_ros</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-pil</exec_depend>
-  <exec_depend>python3-tqdm</exec_depend>
-  <exec_depend>python3-yaml</exec_depend>
-  <!-- rosbags, mcap and mcap-ros2-support come from PyPI (no rosdep keys); see README. -->
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

@@ -30,7 +30,7 @@
   <arg name="cmd_vel_topic" default="cmd_vel"
        description="Each robot's command topic under its name, e.g. diff_drive_controller/cmd_vel"/>
 
-  <node pkg="swarm_clf_controller" exec="metrics_node" name="metrics_node"
+  <node pkg="swarm_recorder" exec="metrics_node" name="metrics_node"
         namespace="$(var namespace)" output="screen">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>

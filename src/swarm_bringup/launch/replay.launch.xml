@@ -12,7 +12,7 @@
        description="Replay only the topics this regular expression matches; empty: all"/>
   <arg name="loop" default="false" description="Replay the bag again and again"/>
 
-  <node pkg="swarm_clf_controller" exec="replay_node" name="replay_node" output="screen"
+  <node pkg="swarm_recorder" exec="replay_node" name="replay_node" output="screen"
         on_exit="shutdown">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
     <param name="bag" type="str" value="$(var bag)"/>

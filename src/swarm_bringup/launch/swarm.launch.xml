@@ -44,7 +44,7 @@
   <arg name="namespace" default="/"
        description="ROS namespace of the whole graph, e.g. /lab1: two graphs share a domain"/>
 
-  <node pkg="swarm_clf_controller" exec="metrics_node" name="metrics_node"
+  <node pkg="swarm_recorder" exec="metrics_node" name="metrics_node"
         namespace="$(var namespace)" output="screen"
         on_exit="shutdown">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>

@@ -206,7 +206,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(f'{args.runs} runs of {args.duration} s in {wall:.1f} s wall -> {folder}')
     if args.no_analysis:
         return 0
-    from swarm_clf_controller.analyze_cli import main as analyze
+    from swarm_analysis.analyze_cli import main as analyze
     return analyze([str(folder), '--figures', '--out', f'{folder}_analysis'])
 
 

@@ -32,8 +32,8 @@ import rclpy
 from rclpy.context import Context
 from rclpy.parameter import Parameter
 from swarm_clf_controller.controller_node import ControllerNode
-from swarm_clf_controller.metrics_node import MetricsNode
 from swarm_kinematic_sim.simulator_node import SimulatorNode
+from swarm_recorder.metrics_node import MetricsNode
 from swarm_ros.executors import make_executor
 from swarm_ros.plant import PlantNode
 from swarm_ros.wiring import GraphConfig, node_parameters, run_timeout

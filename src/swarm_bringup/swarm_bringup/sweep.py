@@ -21,7 +21,7 @@ over seeds ``seed .. seed + runs - 1`` (initial poses as `swarm_experiment` draw
 uniform in the arena, d_bar apart; the links' random streams use the same seed per run).
 Each cell is run by a *runner* (`RUNNERS`; ``core``: the pure core's batched rollout,
 `swarm_core.rollout.rollout_batch`, with the links) and gives one summary in the schema
-of ``swarm_analyze`` (`swarm_clf_controller.analysis`, ``swarm_clf.summary/1``) plus the
+of ``swarm_analyze`` (`swarm_analysis.analysis`, ``swarm_clf.summary/1``) plus the
 cell's coordinates under ``"cell"``, written atomically (compact JSON) to
 ``OUT/cells/<cell key>.json`` as soon as the cell is done. A second run with the same
 grid skips every cell whose file exists, so an interrupted sweep resumes where it
@@ -58,9 +58,9 @@ import time
 from typing import Any, Callable, Sequence
 
 import numpy as np
-from swarm_clf_controller import figures
-from swarm_clf_controller.analysis import RunSummary, summarize, SUMMARY_SCHEMA
-from swarm_clf_controller.figures import SweepCurve
+from swarm_analysis import figures
+from swarm_analysis.analysis import RunSummary, summarize, SUMMARY_SCHEMA
+from swarm_analysis.figures import SweepCurve
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH, random_poses_batch
 from swarm_core.links import LinkConfig
@@ -243,7 +243,7 @@ def run_summaries(out: BatchTrajectory, cell: Cell,
         strategy: The runs' strategy label (default `cell.label`).
 
     Returns:
-        Summaries in the schema of `swarm_clf_controller.analysis.RunSummary` (times
+        Summaries in the schema of `swarm_analysis.analysis.RunSummary` (times
         from the run start, k T; collisions: pairs starting to overlap).
 
     """
@@ -311,8 +311,8 @@ def run_cell_graph(cell: Cell) -> list[RunSummary]:
     import tempfile
 
     from swarm_bringup.lockstep import run_graph
-    from swarm_clf_controller.analysis import summarize_run
-    from swarm_clf_controller.bag_io import read_run
+    from swarm_analysis.analysis import summarize_run
+    from swarm_analysis.bag_io import read_run
     from swarm_ros.domains import hold_process_domain
     from swarm_ros.wiring import GraphConfig
 
@@ -671,7 +671,7 @@ def write_plots(docs: Sequence[dict[str, Any]], grid: Grid, out: str | Path) -> 
     eta_vs_<axis>.png: final eta [%] (mean, 10-90 % band) and the mean time to kappa = 1
     against the axis; collisions_vs_delay.png: runs with a collision [%] and collision
     events per run against the delay. Each at the first value of the other axes, drawn by
-    the one plotting module (`swarm_clf_controller.figures`).
+    the one plotting module (`swarm_analysis.figures`).
 
     Returns:
         The paths written.

@@ -21,9 +21,9 @@ import json
 
 import numpy as np
 import pytest
+from swarm_analysis.analysis import RunSummary, summarize, SUMMARY_SCHEMA
 from swarm_bringup import sweep
 from swarm_bringup.sweep import build_cells, Cell, Grid, run_sweep
-from swarm_clf_controller.analysis import RunSummary, summarize, SUMMARY_SCHEMA
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses_batch
 from swarm_core.links import LinkConfig

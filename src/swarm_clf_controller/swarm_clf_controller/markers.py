@@ -42,7 +42,7 @@ from builtin_interfaces.msg import Duration
 from geometry_msgs.msg import Point
 import numpy as np
 from std_msgs.msg import ColorRGBA
-from swarm_clf_controller import style
+from swarm_core import style
 from swarm_core.geometry import yaw_to_quaternion
 from swarm_core.params import SwarmClfError, SwarmParams, validate_modes, validate_target
 from swarm_ros.messages import time_from_ns

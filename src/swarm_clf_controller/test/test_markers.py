@@ -22,8 +22,8 @@ import time
 
 import numpy as np
 import pytest
-from swarm_clf_controller import style
 from swarm_clf_controller.markers import build_markers
+from swarm_core import style
 from swarm_core.params import SwarmClfError, SwarmParams
 from visualization_msgs.msg import Marker
 

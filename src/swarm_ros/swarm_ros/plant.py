@@ -380,8 +380,9 @@ class PlantNode(Node):
         Each node of ``wait_for`` (by name, in this node's namespace) must read every pose
         topic the graph reads and be on every bit topic (the controller writes them, the
         recorder reads them), and each of this node's own endpoints must be matched with
-        every endpoint that discovery shows on its topic. A count of subscribers is not
-        enough: any other reader (markers_node, RViz) would satisfy it.
+        every endpoint that discovery shows on its topic (the description's writer too). A
+        count of subscribers is not enough: any other reader (markers_node, RViz) would
+        satisfy it.
         """
         ns = self.get_namespace()
         wanted = list(self._values['wait_for'])
@@ -409,7 +410,13 @@ class PlantNode(Node):
                 elif endpoint.get_publisher_count() < len(others):
                     missing.append(f'discovery to match all {len(others)} writers of {topic}')
             if len(missing) >= 3:
-                break
+                return missing
+        # The run's description (latched) reaches every reader that discovery shows; a
+        # plant killed early would otherwise take it with it.
+        info = self._info_pub.topic_name
+        readers = self.get_subscriptions_info_by_topic(info)
+        if self._info_pub.get_subscription_count() < len(readers):
+            missing.append(f'discovery to match all {len(readers)} readers of {info}')
         return missing
 
     def _report_wait(self, missing: list[str]) -> None:

@@ -344,10 +344,10 @@ PACKAGES = {
     'simulator_node': 'swarm_kinematic_sim',
     'robotarium_plant': 'swarm_robotarium',
     'controller_node': 'swarm_clf_controller',
-    'metrics_node': 'swarm_clf_controller',
+    'metrics_node': 'swarm_recorder',
     'markers_node': 'swarm_clf_controller',
     'cmd_vel_adapter': 'swarm_robots',
-    'replay_node': 'swarm_clf_controller',
+    'replay_node': 'swarm_recorder',
 }
 
 

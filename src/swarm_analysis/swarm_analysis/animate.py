@@ -40,10 +40,10 @@ import tempfile
 from typing import Sequence
 
 import numpy as np
-from swarm_clf_controller import style
-from swarm_clf_controller.analysis import _run_start_ns, run_params, time_series, TimeSeries
-from swarm_clf_controller.bag_io import run_info_value, RunData
-from swarm_clf_controller.figures import modes_at, SwarmView
+from swarm_analysis.analysis import _run_start_ns, run_params, time_series, TimeSeries
+from swarm_analysis.bag_io import run_info_value, RunData
+from swarm_analysis.figures import modes_at, SwarmView
+from swarm_core import style
 from swarm_core.params import SwarmClfError, SwarmParams, validate_target
 
 __all__ = ['Animation', 'MAX_FPS', 'animate_run', 'default_suffix', 'ffmpeg_path',

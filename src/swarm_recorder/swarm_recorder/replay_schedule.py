@@ -30,7 +30,7 @@ import re
 from typing import Sequence
 
 import numpy as np
-from swarm_clf_controller.bag_io import RawMessage, RUN_INFO_TOPIC
+from swarm_analysis.bag_io import RawMessage, RUN_INFO_TOPIC
 from swarm_core.params import SwarmClfError
 
 __all__ = [

@@ -21,11 +21,11 @@ import json
 import subprocess
 import sys
 
-from bag_helpers import shared_typestore, write_run
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
-from swarm_clf_controller import analysis
-from swarm_clf_controller.analyze_cli import main
+from swarm_analysis import analysis
+from swarm_analysis.analyze_cli import main
+from swarm_analysis.synthetic import shared_typestore, write_run
 
 
 def _run(capsys, *argv):
@@ -158,11 +158,11 @@ def test_mismatches_are_reported_and_strict_fails(tmp_path, capsys):
 
 def test_as_a_process(experiment, tmp_path):
     root, _ = experiment
-    ok = subprocess.run([sys.executable, '-m', 'swarm_clf_controller.analyze_cli', str(root),
+    ok = subprocess.run([sys.executable, '-m', 'swarm_analysis.analyze_cli', str(root),
                          '--json', str(tmp_path / 's.json')], capture_output=True, text=True,
                         timeout=120)
     assert ok.returncode == 0 and 'clf_ca, N = 3' in ok.stdout
-    bad = subprocess.run([sys.executable, '-m', 'swarm_clf_controller.analyze_cli',
+    bad = subprocess.run([sys.executable, '-m', 'swarm_analysis.analyze_cli',
                           str(tmp_path / 'missing')], capture_output=True, text=True,
                          timeout=120)
     assert bad.returncode == 1 and 'Traceback' not in bad.stderr

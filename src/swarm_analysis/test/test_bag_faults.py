@@ -24,13 +24,13 @@ from pathlib import Path
 import shutil
 import subprocess
 
-from bag_helpers import shared_typestore as typestore, T_NS, write_run
 from mcap.reader import make_reader
 import numpy as np
 import pytest
-from swarm_clf_controller import bag_faults, bag_io
-from swarm_clf_controller.analyze_cli import EXIT_INCOMPLETE, main as analyze
-from swarm_clf_controller.bag_io import BagWriteError, BagWriter, read_run
+from swarm_analysis import bag_faults, bag_io
+from swarm_analysis.analyze_cli import EXIT_INCOMPLETE, main as analyze
+from swarm_analysis.bag_io import BagWriteError, BagWriter, read_run
+from swarm_analysis.synthetic import shared_typestore as typestore, T_NS, write_run
 from swarm_ros import topics
 import yaml
 

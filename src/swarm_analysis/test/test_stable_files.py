@@ -23,7 +23,7 @@ import json
 
 import numpy as np
 import pytest
-from swarm_clf_controller.stable_files import ATOL, RTOL, same_values, write_stable
+from swarm_analysis.stable_files import ATOL, RTOL, same_values, write_stable
 
 DOC = {'schema': 'swarm_clf.summary/1', 'runs': 100, 'seed': 7,
        'eta': {'mean': 18.492396038442646, 'std': 6.210267307276049, 'min': -0.0},

@@ -18,12 +18,12 @@ from __future__ import annotations
 
 import dataclasses
 
-from bag_helpers import T_NS, write_run
 from matplotlib.image import imread
 import numpy as np
 import pytest
-from swarm_clf_controller import analysis, figures
-from swarm_clf_controller.bag_io import read_run
+from swarm_analysis import analysis, figures
+from swarm_analysis.bag_io import read_run
+from swarm_analysis.synthetic import T_NS, write_run
 
 PNG_MAGIC = b'\x89PNG\r\n\x1a\n'
 

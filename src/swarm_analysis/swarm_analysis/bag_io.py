@@ -41,7 +41,7 @@ uses these keys when present: ``num_robots`` (int), ``robot_prefix`` (str, defau
 ``seed`` (int), ``parameters`` (the ``SwarmParams.to_dict()`` mapping; ``params`` is
 accepted too), ``duration`` [s], ``timing`` ("lockstep" or "realtime") and
 ``completeness`` (the recorder's account of what it missed, see
-`swarm_clf_controller.bag_faults`); other keys are kept as they are. metadata.yaml may
+`swarm_analysis.bag_faults`); other keys are kept as they are. metadata.yaml may
 hold keys the /swarm/run_info message lacks (what the recorder learnt after its first
 message); a key of the message that metadata.yaml lacks, or holds with another value, is
 warned about.
@@ -88,8 +88,8 @@ from mcap.writer import CompressionType, LIBRARY_IDENTIFIER, Writer
 import numpy as np
 from rosbags.highlevel import AnyReader
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
-from swarm_clf_controller import bag_faults
-from swarm_clf_controller.bag_faults import BagStatus, LostChunk
+from swarm_analysis import bag_faults
+from swarm_analysis.bag_faults import BagStatus, LostChunk
 from swarm_core.geometry import poses_from_fields
 from swarm_core.params import SwarmClfError
 from swarm_core.pose_sets import Offer, PoseCollector
@@ -140,7 +140,7 @@ DEFAULT_CHUNK_PERIOD_NS = 1_000_000_000
 _ROSBAG2_VERSION = 9
 _ROS_DISTRO = 'jazzy'
 _SERIALIZATION_FORMAT = 'cdr'
-_LIBRARY = f'swarm_clf_controller.bag_io; {LIBRARY_IDENTIFIER}'
+_LIBRARY = f'swarm_analysis.bag_io; {LIBRARY_IDENTIFIER}'
 _YAML_WIDTH = 1 << 20  # no folding: the run description JSON stays on one line
 #: Disk space held for metadata.yaml: this much, plus per topic twice its entry.
 _RESERVE_BASE = 64 * 1024

@@ -65,7 +65,7 @@ import re
 from typing import Any, Iterable, Sequence
 
 import numpy as np
-from swarm_clf_controller.bag_io import BagError, read_run, run_info_value, RunData
+from swarm_analysis.bag_io import BagError, read_run, run_info_value, RunData
 from swarm_core.params import SwarmClfError, SwarmParams
 
 __all__ = [
@@ -615,7 +615,7 @@ class Summary:
 
 def describe_completeness(run: RunSummary) -> str:
     """Return ``complete bag``, ``INCOMPLETE bag: <what is missing>`` or unknown."""
-    from swarm_clf_controller.bag_faults import BagStatus
+    from swarm_analysis.bag_faults import BagStatus
     problems = tuple(run.missing.split('; ')) if run.missing else ()
     return BagStatus(run.completeness, problems).describe()
 

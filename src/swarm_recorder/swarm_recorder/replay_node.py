@@ -24,11 +24,11 @@ passes repeat (stamps are not rewritten: time jumps back at each pass); without 
 node exits once the last message went out and subscribers had time to take it.
 
 Every option is a ROS parameter, given as with every other node, e.g.
-``ros2 run swarm_clf_controller replay_node --ros-args -p bag:=bags/demo -p rate:=2.0
+``ros2 run swarm_recorder replay_node --ros-args -p bag:=bags/demo -p rate:=2.0
 -p topics:="[/robot_0/pose, /robot_1/pose]"`` or ``-p topic_regex:="/robot_[0-9]+/pose"``.
 By default every topic except /swarm/run_info is replayed. QoS: DATA_QOS, except
 /swarm/simulator_info (INFO_QOS, latched) and /clock (CLOCK_QOS). The schedule itself is
-`swarm_clf_controller.replay_schedule`. Its health is on ``/diagnostics``
+`swarm_recorder.replay_schedule`. Its health is on ``/diagnostics``
 (`swarm_ros.diagnostics`, task ``replay``): how late the messages go out against their
 schedule, late beyond `LATE_S`.
 """
@@ -44,9 +44,9 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
-from swarm_clf_controller.bag_io import iter_raw_messages
-from swarm_clf_controller.replay_schedule import (build_schedule, Player, ReplayError,
-                                                  select_topics)
+from swarm_analysis.bag_io import iter_raw_messages
+from swarm_recorder.replay_schedule import (build_schedule, Player, ReplayError,
+                                            select_topics)
 from swarm_ros import topics as topic_names
 from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.node_main import run_node
@@ -122,7 +122,7 @@ class ReplayNode(Node):
 
         Raises:
             ReplayError: Bad options or no replayable topic.
-            swarm_clf_controller.bag_io.BagError: The bag cannot be read at all.
+            swarm_analysis.bag_io.BagError: The bag cannot be read at all.
             rclpy.exceptions.ParameterException: A value of the wrong type or out of
                 its range (InvalidParameterValueException).
 
@@ -212,8 +212,8 @@ class ReplayNode(Node):
 
 
 def main(args: Sequence[str] | None = None) -> int:
-    """Entry point of ``ros2 run swarm_clf_controller replay_node``; returns the status."""
-    return run_node(ReplayNode, package='swarm_clf_controller', name=NODE_NAME, doc=__doc__,
+    """Entry point of ``ros2 run swarm_recorder replay_node``; returns the status."""
+    return run_node(ReplayNode, package='swarm_recorder', name=NODE_NAME, doc=__doc__,
                     specs=node_specs(NODE_NAME), args=args)
 
 

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import time
 
-from bag_helpers import write_run
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 import pytest
 import rclpy
@@ -30,8 +29,9 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_clf_controller import replay_node
+from swarm_analysis.synthetic import write_run
 from swarm_clf_controller.markers_node import MarkersNode
+from swarm_recorder import replay_node
 from swarm_ros.diagnostics import DIAGNOSTICS_QOS, DIAGNOSTICS_TOPIC
 
 

@@ -176,7 +176,7 @@ class _Reporter:
 
 def _chosen_index(requested: int | None, count: int, label: str,
                   report: _Reporter) -> int:
-    from swarm_clf_controller.figures import default_run_index
+    from swarm_analysis.figures import default_run_index
     if requested is None:
         return default_run_index(count)
     if 1 <= requested <= count:
@@ -187,7 +187,7 @@ def _chosen_index(requested: int | None, count: int, label: str,
 
 
 def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    from swarm_clf_controller import analysis
+    from swarm_analysis import analysis
     report = _Reporter(err, args.quiet)
     path = Path(args.path)
     bags = analysis.find_bags(path)
@@ -284,7 +284,7 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         if animate:
             target = args.animation
             if target is None:
-                from swarm_clf_controller.animate import default_suffix
+                from swarm_analysis.animate import default_suffix
                 target = out_dir / f'animation_{suffix}{default_suffix()}'
             elif len(groups) > 1:
                 target = target.with_name(f'{target.stem}_{suffix}{target.suffix}')
@@ -301,7 +301,7 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
 
 def _figures(runs, series, members, chosen, out_dir, suffix, report) -> list[Path]:
     """Draw Fig. 3-5 of one group (strategy and N); report what cannot be drawn."""
-    from swarm_clf_controller import figures
+    from swarm_analysis import figures
     written = []
     pick = members[chosen]
     label = suffix.replace('_n', ', N = ')
@@ -328,7 +328,7 @@ def _figures(runs, series, members, chosen, out_dir, suffix, report) -> list[Pat
 def _animation(run, series, target: Path, args: argparse.Namespace, out: TextIO,
                report: _Reporter) -> list[Path]:
     """Animate one run into `target`; report what cannot be animated."""
-    from swarm_clf_controller.animate import animate_run
+    from swarm_analysis.animate import animate_run
     from swarm_core.params import SwarmClfError
     try:
         movie = animate_run(run, target, series=series, speed=args.speed, fps=args.fps,

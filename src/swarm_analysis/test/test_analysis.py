@@ -20,11 +20,11 @@ import csv
 import json
 import math
 
-from bag_helpers import T_NS, write_run
 import numpy as np
 import pytest
-from swarm_clf_controller import analysis
-from swarm_clf_controller.bag_io import read_run
+from swarm_analysis import analysis
+from swarm_analysis.bag_io import read_run
+from swarm_analysis.synthetic import T_NS, write_run
 from swarm_core.metrics import compute_metrics
 from swarm_core.params import SwarmParams
 

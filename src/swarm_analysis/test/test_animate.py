@@ -23,15 +23,16 @@ import stat
 import sys
 import time
 
-from bag_helpers import T_NS, write_run
 import numpy as np
 from PIL import Image
 import pytest
-from swarm_clf_controller import analysis, style
-from swarm_clf_controller.analyze_cli import main
-from swarm_clf_controller.animate import animate_run, frame_times
-from swarm_clf_controller.bag_io import iter_raw_messages, read_run
-from swarm_clf_controller.figures import SwarmView
+from swarm_analysis import analysis
+from swarm_analysis.analyze_cli import main
+from swarm_analysis.animate import animate_run, frame_times
+from swarm_analysis.bag_io import iter_raw_messages, read_run
+from swarm_analysis.figures import SwarmView
+from swarm_analysis.synthetic import T_NS, write_run
+from swarm_core import style
 from swarm_core.params import SwarmClfError, SwarmParams
 
 STEPS = 40
@@ -200,7 +201,7 @@ def test_a_bag_with_markers_is_analysed_animated_and_replayed(tmp_path):
     from rclpy.node import Node
     from rclpy.parameter import Parameter
     from rclpy.serialization import serialize_message
-    from swarm_clf_controller import replay_node
+    from swarm_recorder import replay_node
     from swarm_clf_controller.markers import build_markers
     from swarm_ros import topics
     from swarm_ros.qos import DATA_QOS, rosbag2_offered_qos

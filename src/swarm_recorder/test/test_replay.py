@@ -25,7 +25,6 @@ import sys
 import threading
 import time
 
-from bag_helpers import shared_typestore, T_NS, write_run
 import numpy as np
 import pytest
 import rclpy
@@ -33,10 +32,11 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_clf_controller import replay_node, replay_schedule
-from swarm_clf_controller.bag_io import iter_raw_messages, RawMessage, RUN_INFO_TOPIC
-from swarm_clf_controller.replay_schedule import (build_schedule, Player, ReplayError,
-                                                  select_topics)
+from swarm_analysis.bag_io import iter_raw_messages, RawMessage, RUN_INFO_TOPIC
+from swarm_analysis.synthetic import shared_typestore, T_NS, write_run
+from swarm_recorder import replay_node, replay_schedule
+from swarm_recorder.replay_schedule import (build_schedule, Player, ReplayError,
+                                            select_topics)
 from swarm_ros import topics, wiring
 from swarm_ros.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
 
@@ -146,7 +146,7 @@ def test_a_single_message_loop_does_not_spin():
 
 
 def test_the_schedule_module_loads_no_ros():
-    code = ('import sys, swarm_clf_controller.replay_schedule; '
+    code = ('import sys, swarm_recorder.replay_schedule; '
             'print(sorted(m for m in sys.modules if m.split(".")[0] == "rclpy" '
             'or m.split(".")[0].endswith(("_msgs", "_interfaces"))))')
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
@@ -343,7 +343,7 @@ def keep_signal_handlers():
 def test_main_help_lists_every_parameter(capsys):
     assert replay_node.main(['replay_node', '--help']) == 0
     out = capsys.readouterr().out
-    assert out.startswith('usage: ros2 run swarm_clf_controller replay_node [--ros-args')
+    assert out.startswith('usage: ros2 run swarm_recorder replay_node [--ros-args')
     assert 'publish a recorded bag back onto the graph' in out
     for name, spec in wiring.node_specs('replay_node').items():
         assert f'\n  {name} = ' in out and spec.description in out
@@ -377,7 +377,7 @@ def test_main_a_bad_start_exits_2_with_the_reason(
 def _installed(values):
     """Return the command line of the installed executable with these parameters."""
     from ament_index_python.packages import get_package_prefix
-    exe = Path(get_package_prefix('swarm_clf_controller')) / 'lib' / 'swarm_clf_controller'
+    exe = Path(get_package_prefix('swarm_recorder')) / 'lib' / 'swarm_recorder'
     return [str(exe / 'replay_node'), '--ros-args', *wiring.ros_arguments(values)]
 
 

@@ -24,7 +24,6 @@ from pathlib import Path
 import subprocess
 import sys
 
-from bag_helpers import shared_typestore as typestore, T_NS, write_run
 from mcap.reader import make_reader
 from mcap.records import Chunk
 from mcap.stream_reader import StreamReader
@@ -33,8 +32,9 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
-from swarm_clf_controller import bag_io
-from swarm_clf_controller.bag_io import BagError, BagWriter, iter_raw_messages, read_run
+from swarm_analysis import bag_io
+from swarm_analysis.bag_io import BagError, BagWriter, iter_raw_messages, read_run
+from swarm_analysis.synthetic import shared_typestore as typestore, T_NS, write_run
 from swarm_ros import topics
 import yaml
 

@@ -22,13 +22,13 @@
 - Fig. 5 `plot_metrics_over_runs`: kappa, delta and delta~ over time across runs: the
   mean (blue), the min/max band (red), delta* and kappa = 1 (green) and one chosen run
   (black; by default the middle one, the 50th of 100).
-- `SwarmView`: one frame of an animation (`swarm_clf_controller.animate`) as an RGB
+- `SwarmView`: one frame of an animation (`swarm_analysis.animate`) as an RGB
   array: the content of the live markers (discs by mode, headings, the kappa graph's
   links, pairs below 2 r in red, the target, the status line) above a strip of kappa and
   delta~ over time with kappa = 1 and delta*. Drawn by blitting: the static figure once,
   then only the artists that move, so a frame takes milliseconds.
 
-One style for all (`swarm_clf_controller.style`, shared with the markers): the mode
+One style for all (`swarm_core.style`, shared with the markers): the mode
 colours, the reference lines (kappa = 1, delta*) in `style.REFERENCE_COLOR`, and axes
 labelled with their units. Figures are drawn on `matplotlib.figure.Figure` objects with
 the Agg canvas, so no display and no global pyplot state is involved.
@@ -47,9 +47,9 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 import numpy as np
-from swarm_clf_controller import style
-from swarm_clf_controller.analysis import run_params, TimeSeries
-from swarm_clf_controller.bag_io import RunData
+from swarm_analysis.analysis import run_params, TimeSeries
+from swarm_analysis.bag_io import RunData
+from swarm_core import style
 from swarm_core.params import SwarmParams
 
 __all__ = [

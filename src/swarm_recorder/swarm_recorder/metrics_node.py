@@ -61,7 +61,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Bool, String
-from swarm_clf_controller.bag_io import BagError, BagWriteError, BagWriter
+from swarm_analysis.bag_io import BagError, BagWriteError, BagWriter
 from swarm_core.clocked import clocked_poses, LatestPoses, SentBits
 from swarm_core.completeness import completeness, RunExtent, StepTally
 from swarm_core.geometry import poses_from_fields
@@ -148,6 +148,10 @@ class MetricsNode(Node):
         self.latest = LatestPoses(n, max_ahead_ns=min(
             self.collector.max_ahead_ns, int(round(v['max_pose_age'] * 1e9))))
         self.sent = SentBits(n)
+        # The plant's description first: discovery announces this reader before the pose
+        # readers that a lockstep plant waits for, so the run's id is not lost.
+        self._raw(topics.SIMULATOR_INFO_TOPIC, topics.SIMULATOR_INFO_TYPE, self._on_info,
+                  INFO_QOS)
         # Poses are joined from the frame when there is one; every message is recorded.
         if topics.per_robot(transport):
             for i in range(n):
@@ -172,8 +176,6 @@ class MetricsNode(Node):
             for topic in (self._metrics_name,
                           self.resolve_topic_name(topics.SWITCHING_STRING_TOPIC)):
                 self._per_step.pop(topic, None)
-        self._raw(topics.SIMULATOR_INFO_TOPIC, topics.SIMULATOR_INFO_TYPE, self._on_info,
-                  INFO_QOS)
         # Health on /diagnostics: the time to measure and record each step.
         self.health = NodeHealth(self, 'metrics', self.params.T)
         self.health.idle(True)
@@ -804,8 +806,8 @@ def _pose_stamp(data: bytes) -> int:
 
 
 def main(args=None) -> int:
-    """Entry point of ``ros2 run swarm_clf_controller metrics_node``."""
-    return run_node(MetricsNode, package='swarm_clf_controller', name=NODE_NAME,
+    """Entry point of ``ros2 run swarm_recorder metrics_node``."""
+    return run_node(MetricsNode, package='swarm_recorder', name=NODE_NAME,
                     doc=__doc__, specs=node_specs(NODE_NAME), args=args)
 
 

@@ -30,7 +30,7 @@ import sys
 import time
 
 import numpy as np
-from swarm_clf_controller.bag_io import BagWriter, make_typestore
+from swarm_analysis.bag_io import BagWriter, make_typestore
 from swarm_core.geometry import transmit_poses, yaw_to_quaternion
 from swarm_core.params import SwarmParams
 from swarm_ros import topics
