@@ -12,4 +12,4 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Central switched-CLF controller node, metrics recorder node, bag analysis and replay."""
+"""Central switched-CLF controller node and the markers node that draws the swarm."""
