@@ -12,13 +12,15 @@ STAMPS := .stamps
 ENV := . tools/env.sh $(CURDIR)
 SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
 
-# Main job options (make demo N=10 DURATION=60 STRATEGY=sa SEED=3 TRANSPORT=batched)
+# Main job options (make demo N=10 DURATION=60 STRATEGY=sa SEED=3 TRANSPORT=batched
+# PLANT=robotarium_plant: any installed plant, entry points swarm_clf.plants)
 N ?= 6
 DURATION ?= 40.0
 STRATEGY ?= clf_ca
 SEED ?= 1
 RUN ?= demo
 TRANSPORT ?= per_robot
+PLANT ?= simulator_node
 HOLD_DOMAIN := python -m swarm_ros.domains --if-unset --
 
 .PHONY: all venv build demo table2 robotarium predictive sweep test clean distclean
@@ -49,11 +51,12 @@ $(STAMPS)/build: $(STAMPS)/venv $(SRC_FILES)
 	touch $@
 build: $(STAMPS)/build
 
-# The demo's three processes run on a ROS domain no other process uses (unless the caller
+# The demo's four processes run on a ROS domain no other process uses (unless the caller
 # set ROS_DOMAIN_ID), held for as long as the demo runs (swarm_ros.domains).
 demo: $(STAMPS)/build
 	$(ENV); $(HOLD_DOMAIN) python scripts/run_demo.py --num-robots $(N) --duration $(DURATION) \
-	  --strategy $(STRATEGY) --seed $(SEED) --run-name $(RUN) --transport $(TRANSPORT)
+	  --strategy $(STRATEGY) --seed $(SEED) --run-name $(RUN) --transport $(TRANSPORT) \
+	  --plant $(PLANT)
 
 # The paper's Table 2 and Fig. 3-5: 2 x 100 runs of 40 s through the lockstep graph.
 table2: $(STAMPS)/build
@@ -75,15 +78,20 @@ predictive: $(STAMPS)/build
 sweep: $(STAMPS)/build
 	$(ENV); python scripts/sweep.py
 
+# Every package of src/ with a test folder (a new plant package too, without an edit
+# here), core and glue first.
+TEST_PACKAGES := src/swarm_core src/swarm_ros $(filter-out src/swarm_core src/swarm_ros,\
+  $(patsubst %/test/,%,$(sort $(dir $(wildcard src/*/test/)))))
+
 # Each package's tests run from the package folder (the ament linters check the current
 # directory, as under `colcon test`), then the tests that span packages. pytest exits 5
 # when it collects nothing, which fails the target.
 # ROS_DOMAIN_ID: each pytest run holds a domain that no other process on the machine uses
 # (swarm_ros.domains) for as long as it runs, unless the caller set ROS_DOMAIN_ID.
 test: $(STAMPS)/build
-	$(ENV); for pkg in swarm_core swarm_ros swarm_kinematic_sim swarm_clf_controller swarm_analysis swarm_recorder swarm_robots \
-	  swarm_robotarium swarm_bringup; do \
-	  (cd src/$$pkg && $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q --durations=15 test) || exit $$?; \
+	$(ENV); mypy --config-file mypy.ini
+	$(ENV); for dir in $(TEST_PACKAGES); do \
+	  (cd $$dir && $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q --durations=15 test) || exit $$?; \
 	done
 	$(ENV); $(HOLD_DOMAIN) python -m pytest -p no:cacheprovider -q --durations=15 test
 

@@ -26,10 +26,16 @@ for a few simulated seconds of clf_ca at each swarm size, with and without a bag
 Reports medians over repeats of: the wall time of a run (start-up included), the start-up
 alone (until the simulator's first step), steps per wall second after start-up, simulated
 seconds per wall second over the whole run, the process CPU time per run, and, from the
-bag (``bag_io.read_run``), the controller's decision time (median of
+bag (``run_data.read_run``), the controller's decision time (median of
 SwitchingString.compute_time), next to a bare ``decide()`` of the core at the same N.
 The order of the two executors alternates between repeats. Bags go to a temporary folder
-that is deleted at the end. Discovery is kept on this machine
+that is deleted at the end.
+
+In the same run, the transport's limit (``transport_limit.measure_all``: two and three
+bare rclpy processes exchanging one PoseArray of N poses and one ModeFrame per step in
+lockstep, no work done) at each size (--limit-sizes), and the ratio of each lockstep
+figure (steps per second after start-up) to it. With --json the last line of stdout is
+one JSON object of every figure. Discovery is kept on this machine
 (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), on a ROS domain that no other process on the
 machine uses, held for the whole benchmark (``swarm_ros.domains``), unless they are set.
 """
@@ -50,21 +56,22 @@ import statistics
 import sys
 import tempfile
 import time
-from typing import Callable, Iterator
+from typing import Any, Callable, Iterator
 
 os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
 
 import numpy as np  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 import rclpy.utilities  # noqa: E402
-from swarm_analysis.bag_io import read_run  # noqa: E402
+from swarm_analysis.run_data import read_run  # noqa: E402
 from swarm_bringup import lockstep  # noqa: E402
+from swarm_bringup.graph import GraphConfig  # noqa: E402
 from swarm_core.initial import random_poses  # noqa: E402
 from swarm_core.params import SwarmParams  # noqa: E402
 from swarm_core.strategies import decide  # noqa: E402
 from swarm_ros.domains import hold_process_domain  # noqa: E402
 from swarm_ros.executors import make_executor  # noqa: E402
-from swarm_ros.wiring import GraphConfig  # noqa: E402
+import transport_limit  # noqa: E402
 
 STRATEGY = 'clf_ca'
 SEED = 1
@@ -83,6 +90,14 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help='simulated time per run, s (10)')
     parser.add_argument('--sizes', default='6,50',
                         help='comma-separated swarm sizes N (6,50)')
+    parser.add_argument('--limit-sizes', default=None,
+                        help="comma-separated sizes N of the transport's limit (--sizes)")
+    parser.add_argument('--limit-seconds', type=float, default=2.0,
+                        help='wall seconds of each timed window of the limit (2)')
+    parser.add_argument('--skip-limit', action='store_true',
+                        help="do not measure the transport's limit")
+    parser.add_argument('--json', action='store_true',
+                        help='print every figure as one JSON object on the last line')
     args = parser.parse_args(argv)
     if args.repeats < 1:
         parser.error(f'--repeats must be >= 1, got {args.repeats}')
@@ -94,6 +109,14 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
         parser.error(f'--sizes must be integers separated by commas, got {args.sizes!r}')
     if not args.sizes or min(args.sizes) < 2:
         parser.error(f'--sizes needs swarm sizes N >= 2, got {args.sizes}')
+    try:
+        args.limit_sizes = (list(args.sizes) if args.limit_sizes is None else
+                            [int(s) for s in args.limit_sizes.split(',') if s.strip()])
+    except ValueError:
+        parser.error(f'--limit-sizes must be integers separated by commas, '
+                     f'got {args.limit_sizes!r}')
+    if not (math.isfinite(args.limit_seconds) and args.limit_seconds > 0.0):
+        parser.error(f'--limit-seconds must be positive, got {args.limit_seconds}')
     return args
 
 
@@ -206,6 +229,11 @@ def core_decision_time(n: int, repeats: int) -> float:
     return statistics.median(times)
 
 
+def _ms_or_none(seconds: float) -> float | None:
+    """Return seconds as milliseconds, None for NaN (JSON has no NaN)."""
+    return None if not math.isfinite(seconds) else 1e3 * seconds
+
+
 def fmt_ms(seconds: float) -> str:
     """Format seconds as milliseconds ('-' for NaN)."""
     return '-' if not math.isfinite(seconds) else f'{seconds * 1e3:.3f}'
@@ -215,6 +243,7 @@ def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print the table; return the exit code."""
     args = parse_args(argv)
     hold_process_domain()
+    load_start = load_average()
     start = time.perf_counter()
     steps = int(round(args.duration / SwarmParams().T))
     print('bench_graph: lockstep node graph in one process (simulator, controller, metrics)')
@@ -237,6 +266,12 @@ def main(argv: list[str] | None = None) -> int:
                 print(f'  N = {n}: repeat {rep + 1}/{args.repeats} done '
                       f'({time.perf_counter() - start:.0f} s)', file=sys.stderr, flush=True)
     core = {n: core_decision_time(n, args.repeats) for n in args.sizes}
+    limits: list[dict[str, Any]] = []
+    if not args.skip_limit:
+        print(f"  transport's limit at N = {args.limit_sizes} "
+              f'({time.perf_counter() - start:.0f} s)', file=sys.stderr, flush=True)
+        limits = transport_limit.measure_all(args.limit_sizes, seconds=args.limit_seconds,
+                                             repeats=args.repeats)
 
     def med(key: tuple[int, str, bool], field: str) -> float:
         return statistics.median(r[field] for r in results[key])
@@ -280,6 +315,37 @@ def main(argv: list[str] | None = None) -> int:
             node = med((n, exe, True), 'compute')
             print(f'{n:>4} | {exe:<25} | {fmt_ms(node):>8} | {fmt_ms(core[n]):>8} | '
                   f'{node / core[n]:8.2f}x')
+    rows = []
+    for n in args.sizes:
+        for record in (False, True):
+            for exe in names:
+                key = (n, exe, record)
+                sps = med(key, 'steps_per_s')
+                rows.append({
+                    'n': n, 'executor': exe, 'bag': record, 'wall_s': med(key, 'wall'),
+                    'startup_s': med(key, 'startup'), 'steps_per_s': sps,
+                    'x_real_time': med(key, 'sim_per_wall'), 'cpu_s': med(key, 'cpu'),
+                    'decision_ms': _ms_or_none(med(key, 'compute')),
+                    'core_decision_ms': 1e3 * core[n],
+                    'ratio_to_limit': transport_limit.ratios(sps, limits, n)})
+    if limits:
+        print("\nThe transport's limit, same run (transport_limit: bare rclpy processes, "
+              'PoseArray of N poses and a ModeFrame reply per step, lockstep, no work; '
+              f'median of {args.repeats} windows of {args.limit_seconds:g} s)')
+        for line in transport_limit.summary_lines(limits):
+            print(line)
+        print('\nLockstep steps/s after start-up over the limit at the same N '
+              '(2 processes: plant, controller; 3: and a recorder)')
+        head = (f'{"N":>4} | {"executor":<25} | {"bag":>3} | {"steps/s":>7} | '
+                f'{"/ limit 2 proc":>14} | {"/ limit 3 proc":>14}')
+        print(head)
+        print('-' * len(head))
+        for row in rows:
+            ratio = row['ratio_to_limit']
+            print(f'{row["n"]:>4} | {row["executor"]:<25} | '
+                  f'{"yes" if row["bag"] else "no":>3} | {row["steps_per_s"]:7.0f} | '
+                  f'{transport_limit.fmt_ratio(ratio["2"]):>14} | '
+                  f'{transport_limit.fmt_ratio(ratio["3"]):>14}')
     checks = [r for rs in results.values() for r in rs]
     decisions = sorted({r['decisions'] for r in checks})
     recorded = sorted({r['recorded'] for r in checks if 'recorded' in r})
@@ -287,6 +353,14 @@ def main(argv: list[str] | None = None) -> int:
           f'each bag {recorded}')
     print(f'total wall time {time.perf_counter() - start:.1f} s; load avg at end '
           f'{load_average()}')
+    if args.json:
+        print(transport_limit.json_line({
+            'script': 'bench_graph', 'strategy': STRATEGY, 'seed': SEED,
+            'duration_s': args.duration, 'steps_per_run': steps, 'repeats': args.repeats,
+            'load_start': load_start, 'load_end': load_average(), 'cpus': os.cpu_count(),
+            'lockstep': rows, 'limit': limits,
+            'not_measured': 'latency p50/p99 and missed deadlines: realtime only '
+                            '(scripts/bench_transport.py)'}))
     return 0
 
 

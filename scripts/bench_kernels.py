@@ -282,7 +282,8 @@ def bench_first_call() -> None:
                   f'{fmt_time(t_tree):>9}', flush=True)
         size = sum(f.stat().st_size for f in Path(cache).rglob('*') if f.is_file())
     print(f'cache size {size / 2 ** 20:.1f} MiB. Without NUMBA_CACHE_DIR the cache is the '
-          f'__pycache__ folder beside swarm_core/kernels.py and treecode.py.\n'
+          f'__pycache__ folder beside swarm_core\'s compiled modules (kernels.py, '
+          f'shield_kernels.py, predictive_*.py, treecode.py).\n'
           f'load avg {load()}')
 
 

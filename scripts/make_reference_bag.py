@@ -63,7 +63,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             bag.unlink()
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     from swarm_bringup.lockstep import run_graph
-    from swarm_ros.wiring import GraphConfig
+    from swarm_bringup.graph import GraphConfig
     result = run_graph(GraphConfig(num_robots=6, duration=40.0, strategy='clf_ca', seed=1,
                                    bag_dir=args.bag_dir, run_name=args.run_name),
                        log_level='warn')

@@ -45,10 +45,12 @@ import tempfile
 import time
 
 import numpy as np
-from swarm_analysis.analysis import (RunSummary, summarize, write_runs_csv,
-                                     write_summary_csv, write_summary_json)
 from swarm_analysis.stable_files import write_stable
-from swarm_bringup.sweep import Cell, RECORDED, run_summaries, run_sweep
+from swarm_analysis.summary import (RunSummary, summarize, write_runs_csv,
+                                    write_summary_csv, write_summary_json)
+from swarm_bringup.sweep_grid import Cell
+from swarm_bringup.sweep_runners import RECORDED, run_summaries
+from swarm_bringup.sweep_schedule import run_sweep
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH, random_poses, random_poses_batch
 from swarm_core.laws import finish

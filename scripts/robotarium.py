@@ -102,7 +102,7 @@ def _graph_test(job: dict) -> dict:
     from swarm_core.shield import Bounds
     from swarm_core.strategies import decide
     from swarm_robotarium.rps_plant import RpsPlant
-    from swarm_ros.wiring import GraphConfig
+    from swarm_bringup.graph import GraphConfig
 
     params = SwarmParams(integrator='euler')
     bounds = job['bounds']
@@ -119,7 +119,7 @@ def _graph_test(job: dict) -> dict:
            'initial_poses': result.plant_info['initial_poses']}
     if job['barrier'] == 'none':
         # The core, seeing what a PoseStamped carries, driving rps directly.
-        from swarm_analysis.bag_io import read_run
+        from swarm_analysis.run_data import read_run
         run = read_run(out['bag'])
         shield_bounds = Bounds(*bounds, params.r) if bounds else None
         ref = RpsPlant(np.array(out['initial_poses']), params)
@@ -140,7 +140,7 @@ def _graph_test(job: dict) -> dict:
 
 def _bag_errors(bag: str) -> dict | None:
     """Return rps's error counts of the last /swarm/simulator_info in a bag, or None."""
-    from swarm_analysis.bag_io import iter_raw_messages, make_typestore
+    from swarm_analysis.bag_reader import iter_raw_messages, make_typestore
     messages, _ = iter_raw_messages(bag)
     store = make_typestore()
     last = None
@@ -200,7 +200,8 @@ def _series(name: str, poses: np.ndarray, modes: np.ndarray, params):
 
 
 def _submission_summary(name: str, path: str, seed: int, series, poses, params):
-    from swarm_analysis.analysis import collision_events, RunSummary, time_to_kappa1
+    from swarm_analysis.analysis import collision_events, time_to_kappa1
+    from swarm_analysis.summary import RunSummary
     events, steps = collision_events(poses, params.r)
     return RunSummary(
         path=path, name=name, strategy='clf_ca', num_robots=poses.shape[1], seed=seed,
@@ -222,9 +223,11 @@ def _write_row(out: Path, summaries, series, errors: list[dict], label: str,
     A committed file whose values the new ones equal up to float rounding (another CPU
     rounds in the 16th digit) is kept as it is: `stable_files.write_stable`.
     """
-    from swarm_analysis import analysis, figures
+    from swarm_analysis import figures
     from swarm_analysis.stable_files import write_stable
-    summary = analysis.summarize(summaries)
+    from swarm_analysis.summary import (group_fields, run_fields, summarize,
+                                        write_timeseries_csv)
+    summary = summarize(summaries)
     out.mkdir(parents=True, exist_ok=True)
     document = summary.as_dict()
     kinds = ('boundary', 'collision', 'actuator')
@@ -236,8 +239,8 @@ def _write_row(out: Path, summaries, series, errors: list[dict], label: str,
         group.update(extra)
     write_stable(out / 'summary.json', json.dumps(document, indent=2, allow_nan=False) + '\n')
     rows = [g.as_row() for g in summary.groups]
-    fields = analysis.group_fields() + ['rps_boundary', 'rps_collision', 'rps_actuator',
-                                        'runs_with_rps_errors']
+    fields = group_fields() + ['rps_boundary', 'rps_collision', 'rps_actuator',
+                               'runs_with_rps_errors']
     with io.StringIO(newline='') as f:
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
@@ -247,7 +250,7 @@ def _write_row(out: Path, summaries, series, errors: list[dict], label: str,
             writer.writerow({k: _csv(row[k]) for k in fields})
         write_stable(out / 'summary.csv', f.getvalue())
     with io.StringIO(newline='') as f:
-        fields = analysis.run_fields() + [f'rps_{k}' for k in kinds]
+        fields = run_fields() + [f'rps_{k}' for k in kinds]
         writer = csv.DictWriter(f, fieldnames=fields)
         writer.writeheader()
         for run, counts in zip(summary.runs, errors):
@@ -262,7 +265,7 @@ def _write_row(out: Path, summaries, series, errors: list[dict], label: str,
         title=f'Fig. 6: {label}, {len(series)} tests (black: test {chosen + 1})')
     name = f'timeseries_test_{chosen + 1}.csv'
     with tempfile.TemporaryDirectory() as folder:
-        text = analysis.write_timeseries_csv(series[chosen], Path(folder) / name).read_bytes()
+        text = write_timeseries_csv(series[chosen], Path(folder) / name).read_bytes()
     write_stable(out / name, text.decode('utf-8'))
     return document['groups'][0]
 
@@ -345,8 +348,9 @@ def main(argv=None) -> int:
                 results[row].append(future.result())
                 print(f'{row} test {k + 1}/{args.tests} done', file=sys.stderr, flush=True)
     runs_wall = time.perf_counter() - start
-    from swarm_analysis import analysis
-    from swarm_analysis.bag_io import read_run
+    from swarm_analysis.analysis import time_series
+    from swarm_analysis.run_data import read_run
+    from swarm_analysis.summary import summarize_run
     out = Path(args.out)
     groups = {}
     notes = []
@@ -355,8 +359,8 @@ def main(argv=None) -> int:
         mismatched = 0
         for result in results[row]:
             run = read_run(result['bag'])
-            ts = analysis.time_series(run)
-            summaries.append(analysis.summarize_run(run, series=ts))
+            ts = time_series(run)
+            summaries.append(summarize_run(run, series=ts))
             series.append(ts)
             recorded = _bag_errors(result['bag'])
             mismatched += recorded != result['errors']

@@ -15,9 +15,11 @@
 
 """The main job: the swarm through the real node graph, four processes, in lockstep.
 
-Starts metrics_node, controller_node, markers_node and simulator_node as a user would:
-their installed executables with the parameter file share/swarm_ros/config/swarm.yaml,
-and the run's values from `swarm_ros.wiring.node_parameters` as ``-p`` arguments. Waits
+Starts metrics_node, controller_node, markers_node and the plant as a user would: their
+installed executables with the parameter file share/swarm_ros/config/swarm.yaml, and the
+run's values from `swarm_bringup.graph.node_parameters` as ``-p`` arguments. The plant is
+simulator_node, or any installed plant (``--plant``, ``make demo PLANT=...``: the entry
+points ``swarm_clf.plants``, e.g. robotarium_plant, with its integrator). Waits
 for the simulated duration, closes the bag (with /swarm/markers in it), and prints its
 analysis, with the figures and an animation of the run in ``<bag>_analysis/``. The
 simulator starts once the controller and the recorder are matched by name; the recorder
@@ -37,18 +39,16 @@ import subprocess
 import sys
 import time
 
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters, run_timeout
 from swarm_core.initial import arena_for
+from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.strategies import STRATEGIES
+from swarm_ros.plant_registry import find_plant, plants
 from swarm_ros.topics import TRANSPORTS
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters, run_timeout
 
-#: Start order: the recorder and the controller listen before the simulator talks (the
-#: simulator also waits for both by name before step 0).
-NODES = ('metrics_node', 'controller_node', 'markers_node', 'simulator_node')
-
-#: The nodes whose end is the run's end: the plant after its last step, the recorder once
-#: its bag holds it.
-FINISHERS = ('simulator_node', 'metrics_node')
+#: Start order: the recorder and the controller listen before the plant talks (the plant
+#: also waits for both by name before step 0).
+LISTENERS = ('metrics_node', 'controller_node', 'markers_node')
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -64,9 +64,11 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help='per_robot topics (default), batched frames, or both')
     parser.add_argument('--run-name', default='demo', help='bag folder name (default demo)')
     parser.add_argument('--bag-dir', default='bags', help='folder of bags (default bags)')
+    parser.add_argument('--plant', default='simulator_node', choices=list(plants()),
+                        help='the plant, an installed one (default simulator_node)')
     parser.add_argument('--timeout', type=float, default=None,
                         help='wall seconds before giving up (default: scaled with the '
-                        'duration and N, swarm_ros.wiring.run_timeout)')
+                        'duration and N, swarm_bringup.graph.run_timeout)')
     return parser.parse_args(argv)
 
 
@@ -84,24 +86,27 @@ def stop(procs: dict[str, subprocess.Popen]) -> None:
             proc.wait()
 
 
-def run_graph(procs: dict[str, subprocess.Popen], timeout: float) -> int:
+def run_graph(procs: dict[str, subprocess.Popen], timeout: float, plant: str) -> int:
     """Wait until the plant and the recorder finish; return 0, or 1 naming what failed."""
+    # The nodes whose end is the run's end: the plant after its last step, the recorder
+    # once its bag holds it.
+    finishers = (plant, 'metrics_node')
     start = time.monotonic()
     while True:
         for exe, proc in procs.items():
             code = proc.poll()
-            if code is not None and (code != 0 or exe not in FINISHERS):
-                if exe in FINISHERS and code == 1:
+            if code is not None and (code != 0 or exe not in finishers):
+                if exe in finishers and code == 1:
                     print(f'{exe} finished with status 1 (see its last lines above)',
                           file=sys.stderr)
                 else:
                     print(f'{exe} exited with status {code} before the run ended',
                           file=sys.stderr)
                 return 1
-        if all(procs[exe].poll() == 0 for exe in FINISHERS):
+        if all(procs[exe].poll() == 0 for exe in finishers):
             return 0
         if time.monotonic() - start > timeout:
-            waiting = [exe for exe in FINISHERS if procs[exe].poll() is None]
+            waiting = [exe for exe in finishers if procs[exe].poll() is None]
             print(f'the graph did not finish within {timeout:.0f} s: {", ".join(waiting)} '
                   'still running; stopping every node (each says what it waited for)',
                   file=sys.stderr, flush=True)
@@ -115,19 +120,24 @@ def main(argv=None) -> int:
     if bag.exists():
         print(f'replacing the previous bag {bag}')
         shutil.rmtree(bag)
-    values = node_parameters(GraphConfig(
-        num_robots=args.num_robots, strategy=args.strategy, seed=args.seed,
-        duration=args.duration, bag_dir=args.bag_dir, run_name=args.run_name,
-        transport=args.transport, arena=arena_for(args.num_robots)))
+    try:
+        values = node_parameters(GraphConfig(
+            num_robots=args.num_robots, strategy=args.strategy, seed=args.seed,
+            duration=args.duration, bag_dir=args.bag_dir, run_name=args.run_name,
+            transport=args.transport, arena=arena_for(args.num_robots), plant=args.plant,
+            params=SwarmParams(integrator=find_plant(args.plant).integrator)))
+    except SwarmClfError as exc:
+        print(f'run_demo: {exc}', file=sys.stderr)
+        return 2
     timeout = args.timeout or run_timeout(args.duration, args.num_robots)
     procs: dict[str, subprocess.Popen] = {}
     start = time.monotonic()
     try:
-        for exe in NODES:
+        for exe in (*LISTENERS, args.plant):
             cmd = node_command(exe, values[exe])
             print('$ ' + ' '.join(cmd), flush=True)
             procs[exe] = subprocess.Popen(cmd)
-        code = run_graph(procs, timeout)
+        code = run_graph(procs, timeout, args.plant)
     finally:
         stop(procs)
     wall = time.monotonic() - start

@@ -131,6 +131,6 @@ def test_a_realtime_plant_offers_no_clock_it_never_publishes():
 
 def test_every_strategy_is_named_in_the_parameter_description():
     from swarm_core.strategies import STRATEGIES
-    from swarm_ros.wiring import CONTROLLER_SPECS
+    from swarm_clf_controller.specs import CONTROLLER_SPECS
     text = CONTROLLER_SPECS['strategy'].description
     assert all(name in text for name in STRATEGIES), text

@@ -31,7 +31,7 @@ import time
 
 from mcap.reader import make_reader
 import pytest
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters, run_timeout
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters, run_timeout
 import yaml
 
 DEMO_NODES = ('metrics_node', 'controller_node', 'markers_node', 'simulator_node')

@@ -28,7 +28,7 @@ import json
 from conftest import WORKSPACE
 import numpy as np
 import pytest
-from swarm_analysis.analysis import summarize, write_summary_json
+from swarm_analysis.summary import summarize, write_summary_json
 
 COMMITTED = WORKSPACE / 'docs' / 'predictive'
 FILES = ('summary.json', 'summary.csv', 'runs.csv')

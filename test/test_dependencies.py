@@ -32,7 +32,7 @@ import pytest
 SRC = WORKSPACE / 'src'
 OURS = ('swarm_core', 'swarm_interfaces', 'swarm_ros', 'swarm_kinematic_sim',
         'swarm_clf_controller', 'swarm_analysis', 'swarm_recorder', 'swarm_robots',
-        'swarm_robotarium', 'swarm_bringup')
+        'swarm_robotarium', 'swarm_mujoco', 'swarm_bringup')
 ALLOWED = {
     'swarm_core': set(),
     'swarm_ros': {'swarm_core', 'swarm_interfaces'},
@@ -42,7 +42,8 @@ ALLOWED = {
     'swarm_recorder': {'swarm_core', 'swarm_ros', 'swarm_interfaces', 'swarm_analysis'},
     'swarm_robots': {'swarm_core', 'swarm_ros'},
     'swarm_robotarium': {'swarm_core', 'swarm_ros', 'swarm_interfaces'},
-    'swarm_bringup': {'swarm_core', 'swarm_ros', 'swarm_kinematic_sim',
+    'swarm_mujoco': {'swarm_core', 'swarm_ros', 'swarm_interfaces'},
+    'swarm_bringup': {'swarm_core', 'swarm_ros', 'swarm_interfaces', 'swarm_kinematic_sim',
                       'swarm_clf_controller', 'swarm_analysis', 'swarm_recorder',
                       'swarm_robotarium', 'swarm_robots'},
 }

@@ -25,8 +25,8 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters
 from swarm_ros.diagnostics import DIAGNOSTICS_QOS, DIAGNOSTICS_TOPIC
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters
 
 NODES = ('metrics_node', 'controller_node', 'markers_node', 'simulator_node')
 

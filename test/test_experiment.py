@@ -22,7 +22,7 @@ import os
 
 import numpy as np
 import pytest
-from swarm_analysis.bag_io import read_run
+from swarm_analysis.run_data import read_run
 from swarm_bringup import experiment
 from swarm_bringup.experiment import main, run_experiment
 from swarm_core.geometry import transmit_poses

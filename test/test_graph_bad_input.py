@@ -307,7 +307,7 @@ def test_a_change_of_law_with_a_pair_below_d_min_says_what_keeps_it_apart(contex
 def test_the_recorder_ignores_the_simulator_info_of_another_graph(context, tmp_path):
     import json as json_module
     from std_msgs.msg import String
-    from swarm_analysis.bag_io import read_run
+    from swarm_analysis.run_data import read_run
     from swarm_ros.messages import time_from_ns
     from swarm_ros.qos import INFO_QOS
     metrics = make(MetricsNode, context, bag_dir=str(tmp_path), run_name='mixed')

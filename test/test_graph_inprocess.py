@@ -23,14 +23,15 @@ import time
 
 import numpy as np
 import pytest
-from swarm_analysis.bag_io import iter_raw_messages, make_typestore, read_run
+from swarm_analysis.bag_reader import iter_raw_messages, make_typestore
+from swarm_analysis.run_data import read_run
+from swarm_bringup.graph import GraphConfig
 from swarm_bringup.lockstep import run_graph
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.links import LinkConfig
 from swarm_core.params import SwarmParams
 from swarm_core.rollout import rollout
-from swarm_ros.wiring import GraphConfig
 import yaml
 
 N = 6
@@ -210,7 +211,7 @@ def test_the_recorded_v_follows_the_controllers_strategy_at_runtime(tmp_path):
     from swarm_core.strategies import decide
     from swarm_kinematic_sim.simulator_node import SimulatorNode
     from swarm_ros.executors import make_executor
-    from swarm_ros.wiring import node_parameters
+    from swarm_bringup.graph import node_parameters
 
     values = node_parameters(GraphConfig(duration=2.0, seed=5, bag_dir=str(tmp_path),
                                          run_name='switch', start_delay=0.0))

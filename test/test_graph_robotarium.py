@@ -20,13 +20,13 @@ from collections import Counter
 
 import numpy as np
 import pytest
-from swarm_analysis.bag_io import read_run
+from swarm_analysis.run_data import read_run
+from swarm_bringup.graph import GraphConfig, node_parameters
 from swarm_bringup.lockstep import run_graph
 from swarm_core.geometry import transmit_poses
 from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.strategies import decide
 from swarm_robotarium.rps_plant import ARENA, initial_poses, RpsPlant
-from swarm_ros.wiring import GraphConfig, node_parameters
 
 N = 6
 DURATION = 10.0

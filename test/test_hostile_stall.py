@@ -37,12 +37,12 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters
 from swarm_core.initial import arena_for
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_ros import topics
 from swarm_ros.messages import ns_from_time
 from swarm_ros.qos import DATA_QOS
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters
 
 STALL_S = 0.4
 T_S = 0.033

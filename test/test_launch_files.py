@@ -16,7 +16,8 @@
 
 The launch system is not installable here, so each file is parsed (xml.etree) and every
 package, executable, parameter file, parameter name, ``$(var ...)`` and argument default
-is checked against the ament index, the installed executables and `swarm_ros.wiring`.
+is checked against the ament index, the installed executables and the node tables
+(`swarm_bringup.graph`; a plant's pkg and exec may be the plant and plant_package args).
 The conventions checked beyond that: every ``<param name= value=>`` names its ``type``
 (so that "40" stays a float), and comes after its node's ``<param from=>``.
 
@@ -28,6 +29,7 @@ the node in-process with such arguments shows that the launch value wins over th
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 import re
@@ -40,6 +42,7 @@ import pytest
 from rcl_interfaces.msg import ParameterType
 import rclpy
 from rclpy.context import Context
+from swarm_bringup import graph as wiring
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.markers_node import MarkersNode
 from swarm_core.params import SwarmClfError
@@ -47,7 +50,7 @@ from swarm_core.strategies import STRATEGIES
 from swarm_kinematic_sim.simulator_node import SimulatorNode
 from swarm_recorder.metrics_node import MetricsNode
 from swarm_recorder.replay_node import ReplayNode
-from swarm_ros import topics, wiring
+from swarm_ros import topics
 import yaml
 
 SOURCE_DIR = WORKSPACE / 'src' / 'swarm_bringup' / 'launch'
@@ -61,7 +64,7 @@ ATTRIBUTES = {
     'launch': set(),
     'arg': {'name', 'default', 'description'},
     'choice': {'value'},
-    'node': {'pkg', 'exec', 'name', 'namespace', 'output', 'on_exit'},
+    'node': {'pkg', 'exec', 'name', 'namespace', 'output', 'on_exit', 'if'},
     'param': {'name', 'value', 'type', 'from'},
 }
 CHILDREN = {'launch': {'arg', 'node'}, 'arg': {'choice'}, 'node': {'param'},
@@ -98,6 +101,8 @@ class LaunchNode:
     name: str | None
     namespace: str | None = None
     params: list[Param] = field(default_factory=list)
+    #: Its ``if`` condition (e.g. ``$(var markers)``), None: always started.
+    condition: str | None = None
 
 
 @dataclass
@@ -139,12 +144,22 @@ def parse(path: Path) -> LaunchFile:
             if element.get('on_exit') not in (None, 'shutdown'):
                 problems.append(f'node {element.get("exec")}: on_exit must be shutdown')
             node = LaunchNode(element.get('pkg'), element.get('exec'), element.get('name'),
-                              element.get('namespace'))
+                              element.get('namespace'), condition=element.get('if'))
             for p in element:
                 node.params.append(Param(p.get('from'), p.get('name'), p.get('type'),
                                          p.get('value')))
             nodes.append(node)
     return LaunchFile(args, nodes, problems)
+
+
+def parse_resolved(path: Path) -> LaunchFile:
+    """Return `parse` of `path` with each node's pkg, exec and name at the args' defaults."""
+    launch = parse(path)
+    defaults = {name: arg.default for name, arg in launch.args.items()}
+    launch.nodes = [dataclasses.replace(
+        node, pkg=resolve(node.pkg or '', defaults), name=resolve(node.name or '', defaults),
+        executable=resolve(node.executable or '', defaults)) for node in launch.nodes]
+    return launch
 
 
 def substitutions(text: str) -> list[tuple[str, str]]:
@@ -217,6 +232,16 @@ def problems_of(path: Path) -> list[str]:
             problems.append(f'arg {name}: default {arg.default!r} is not one of its choices')
     used: set[str] = set()
     for node in launch.nodes:
+        # A plant's package, executable and name may be arguments (plant, plant_package):
+        # the check is of their defaults.
+        for text in (node.pkg, node.executable, node.name):
+            for kind, arg in substitutions(text or ''):
+                used.add(arg)
+                if kind != 'var' or arg not in launch.args:
+                    problems.append(f'node {node.executable}: {text}: no such <arg>')
+        node = dataclasses.replace(
+            node, pkg=resolve(node.pkg or '', defaults), name=resolve(node.name or '', defaults),
+            executable=resolve(node.executable or '', defaults))
         where = f'node {node.executable}'
         if not node.pkg or not node.executable:
             problems.append(f'{where}: a node needs pkg and exec')
@@ -236,6 +261,15 @@ def problems_of(path: Path) -> list[str]:
             continue
         if node.name != node.executable:
             problems.append(f'{where}: name {node.name!r} would miss its section of the file')
+        if node.condition is not None:
+            found = substitutions(node.condition)
+            if len(found) != 1 or found[0][0] != 'var' or found[0][1] not in launch.args:
+                problems.append(f'{where}: if={node.condition!r}: not one $(var <arg>)')
+            else:
+                used.add(found[0][1])
+                if (defaults[found[0][1]] or '').lower() not in ('true', 'false', '1', '0'):
+                    problems.append(f'{where}: if={node.condition!r}: its default is not a '
+                                    'boolean')
         if node.namespace is not None:
             for kind, arg in substitutions(node.namespace):
                 used.add(arg)
@@ -338,10 +372,16 @@ def test_a_launch_file_has_no_problem(path):
 def test_swarm_launch_starts_the_graph_with_the_run_arguments():
     launch = parse(SOURCE_DIR / 'swarm.launch.xml')
     assert [n.executable for n in launch.nodes] == ['metrics_node', 'controller_node',
-                                                    'simulator_node']
+                                                    'markers_node', '$(var plant)']
+    # markers_node only with markers:=true.
+    assert [n.condition for n in launch.nodes] == [None, None, '$(var markers)', None]
+    # The plant is an argument; by default the simulator, in its package.
+    assert launch.args['plant'].default == 'simulator_node'
+    assert wiring.PACKAGES['simulator_node'] == launch.args['plant_package'].default
+    launch = parse_resolved(SOURCE_DIR / 'swarm.launch.xml')
     assert {'num_robots', 'strategy', 'timing_mode', 'seed', 'run_name', 'bag_dir'} <= set(
         launch.args)
-    assert launch.args['strategy'].choices == list(STRATEGIES)
+    assert not launch.args['strategy'].choices  # any registered strategy (the controller checks)
     assert launch.args['timing_mode'].choices == list(wiring.TIMING_MODES)
     fed = {n.executable: {p.name: p.value for p in n.params if p.name} for n in launch.nodes}
     for node in fed.values():
@@ -357,19 +397,41 @@ def test_swarm_launch_starts_the_graph_with_the_run_arguments():
     assert float(launch.args['pose_timeout'].default) == wiring.LOCKSTEP_POSE_TIMEOUT
 
 
+def test_every_strategy_argument_takes_any_registered_strategy():
+    """No hand-written list: a strategy registered in swarm_core needs no launch edit."""
+    found = []
+    for path in LAUNCH_FILES:
+        arg = ET.parse(path).getroot().find("arg[@name='strategy']")
+        if arg is None:
+            continue
+        found.append(path.name)
+        assert list(arg) == [], f'{path.name}: a <choice> list lags the registry'
+        assert arg.get('default') in STRATEGIES, path.name
+        assert 'swarm_core.strategies' in arg.get('description', ''), path.name
+    assert {'live.launch.xml', 'swarm.launch.xml'} <= set(found)
+
+
 @pytest.mark.parametrize('old, new, problem', [
     ('<param name="strategy"', '<param name="stratgy"',
      'controller_node declares no parameter stratgy'),
-    ('pkg="swarm_kinematic_sim"', 'pkg="swarm_kinematic_simulator"',
-     'package swarm_kinematic_simulator is not in the ament index'),
+    ('pkg="swarm_clf_controller"', 'pkg="swarm_clf_controllers"',
+     'package swarm_clf_controllers is not in the ament index'),
+    ('default="swarm_kinematic_sim"', 'default="swarm_robotarium"',
+     'node simulator_node: not a node of the wiring in package swarm_robotarium'),
+    ('name="plant" default="simulator_node"', 'name="plant" default="gazebo_plant"',
+     'swarm_kinematic_sim has no executable gazebo_plant'),
     ('exec="controller_node"', 'exec="control_node"',
      'swarm_clf_controller has no executable control_node'),
     ('swarm_ros)/config/swarm.yaml"/>', 'swarm_ros)/config/swarm.yml"/>',
      'no parameter file'),
     ('value="$(var seed)"', 'value="$(var sed)"', '$(var sed) has no <arg>'),
-    ('default="clf_ca"', 'default="clf_cb"', "default 'clf_cb' is not one of its choices"),
-    ('<choice value="sa"/>', '<choice value="sa"/><choice value="gauci"/>',
-     "choices ['gauci'] are not valid strategy"),
+    ('default="clf_ca"', 'default="clf_cb"', "strategy = 'clf_cb' is not one of clf, clf_ca"),
+    ('name="timing_mode" default="lockstep"', 'name="timing_mode" default="stepwise"',
+     "default 'stepwise' is not one of its choices"),
+    ('<choice value="realtime"/>', '<choice value="realtime"/><choice value="fast"/>',
+     "choices ['fast'] are not valid timing_mode"),
+    ('name="markers" default="false"', 'name="markers" default="maybe"',
+     "if='$(var markers)': its default is not a boolean"),
     ('name="num_robots" default="6"', 'name="num_robots" default="1"',
      'num_robots = 1 is outside [2'),
     ('name="duration" default="40.0"', 'name="duration" default="forever"',
@@ -382,7 +444,8 @@ def test_swarm_launch_starts_the_graph_with_the_run_arguments():
     ('name="seed" type="int"', 'name="seed"', 'seed needs type="int", not None'),
     ('exec="metrics_node" name="metrics_node"', 'exe="metrics_node" name="metrics_node"',
      '<node> has an unknown attribute exe'),
-    ('name="simulator_node"', 'name="sim"', "name 'sim' would miss its section"),
+    ('name="$(var plant)"', 'name="sim"', "name 'sim' would miss its section"),
+    ('exec="$(var plant)"', 'exec="$(var plnt)"', '$(var plnt): no such <arg>'),
     ('on_exit="shutdown"', 'on_exit="restart"', 'on_exit must be shutdown'),
     ('$(find-pkg-share swarm_ros)', '$(find-package-share swarm_ros)',
      'unknown substitution $(find-package-share)'),
@@ -425,10 +488,19 @@ def launch_ros_arguments(node: LaunchNode, values: dict[str, str], folder: Path)
     return args
 
 
+def started(node: LaunchNode, values: dict[str, str]) -> bool:
+    """Return whether launch starts `node`: its ``if`` is true (launch's true or 1)."""
+    if node.condition is None:
+        return True
+    return resolve(node.condition, values).strip().lower() in ('true', '1')
+
+
 def start_nodes(launch: LaunchFile, values: dict[str, str], folder: Path) -> dict[str, dict]:
     """Start each node of `launch` in-process as launched; return its parameter values."""
     out = {}
     for node in launch.nodes:
+        if not started(node, values):
+            continue
         context = Context()
         rclpy.init(context=context,
                    args=[node.executable, *launch_ros_arguments(node, values, folder)])
@@ -447,11 +519,12 @@ def start_nodes(launch: LaunchFile, values: dict[str, str], folder: Path) -> dic
 
 
 RUN = {'num_robots': '9', 'strategy': 'sa', 'timing_mode': 'realtime', 'seed': '3',
-       'duration': '12', 'pose_timeout': '0.5', 'run_name': 'launched', 'namespace': '/lab1'}
+       'duration': '12', 'pose_timeout': '0.5', 'run_name': 'launched', 'namespace': '/lab1',
+       'markers': 'true'}
 
 
 def test_a_launch_value_overrides_the_parameter_file(tmp_path):
-    launch = parse(SOURCE_DIR / 'swarm.launch.xml')
+    launch = parse_resolved(SOURCE_DIR / 'swarm.launch.xml')
     values = {**{n: a.default for n, a in launch.args.items()}, **RUN,
               'bag_dir': str(tmp_path / 'bags')}
     got = start_nodes(launch, values, tmp_path)
@@ -465,11 +538,21 @@ def test_a_launch_value_overrides_the_parameter_file(tmp_path):
     assert got['controller_node']['strategy'] == 'sa'
     assert got['simulator_node']['duration'] == 12.0
     assert {got[node]['(namespace)'] for node in got} == {'/lab1'}
+    assert got['markers_node']['num_robots'] == 9 and got['markers_node']['pose_timeout'] == 0.5
+
+
+def test_markers_start_only_when_asked():
+    launch = parse_resolved(SOURCE_DIR / 'swarm.launch.xml')
+    defaults = {n: a.default for n, a in launch.args.items()}
+    launched = [n.executable for n in launch.nodes if started(n, defaults)]
+    assert 'markers_node' not in launched and 'controller_node' in launched
+    launched = [n.executable for n in launch.nodes if started(n, {**defaults, 'markers': '1'})]
+    assert 'markers_node' in launched
 
 
 def test_a_file_after_the_launch_values_would_win(tmp_path):
     # The order matters: a node whose file came last would get the file's num_robots.
-    launch = parse(SOURCE_DIR / 'swarm.launch.xml')
+    launch = parse_resolved(SOURCE_DIR / 'swarm.launch.xml')
     controller = next(n for n in launch.nodes if n.executable == 'controller_node')
     controller.params = controller.params[1:] + controller.params[:1]
     launch.nodes = [controller]

@@ -25,13 +25,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message
+from swarm_bringup.graph import GraphConfig
 from swarm_bringup.lockstep import run_graph
 from swarm_core.params import SwarmParams
 from swarm_interfaces.msg import SwitchingString
 from swarm_recorder import metrics_node
 from swarm_ros.cdr import decode_pose
 from swarm_ros.messages import ns_from_time
-from swarm_ros.wiring import GraphConfig
 
 STEPS = 20_000
 PERIOD_NS = int(round(SwarmParams().T * 1e9))

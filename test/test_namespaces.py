@@ -26,13 +26,13 @@ import signal
 import subprocess
 
 import numpy as np
-from swarm_analysis.bag_io import read_run
+from swarm_analysis.run_data import read_run
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters
 from swarm_bringup.lockstep import run_graph
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmParams
 from swarm_core.rollout import rollout
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters
 
 DURATION = 3.0
 STEPS = int(round(DURATION / 0.033))

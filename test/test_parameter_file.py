@@ -23,20 +23,21 @@ import pytest
 import rclpy
 from rclpy.context import Context
 from rclpy.parameter import Parameter
+from swarm_bringup import graph as wiring
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.markers_node import MarkersNode
 from swarm_core.params import SwarmParams
-from swarm_kinematic_sim.simulator_node import SimulatorNode
 from swarm_recorder.metrics_node import MetricsNode
 from swarm_recorder.replay_node import ReplayNode
-from swarm_robotarium.plant_node import RobotariumPlantNode
 from swarm_robots.cmd_vel_adapter import CmdVelAdapter
-from swarm_ros import wiring
+from swarm_ros.plant_registry import plants
 import yaml
 
 SOURCE_FILE = WORKSPACE / 'src' / 'swarm_ros' / 'config' / 'swarm.yaml'
 REFERENCE_BAG = WORKSPACE / 'bags' / 'reference' / 'clf_ca_n6_seed1'
-NODE_CLASSES = {'simulator_node': SimulatorNode, 'robotarium_plant': RobotariumPlantNode,
+# The plants are the installed ones (entry points swarm_clf.plants), whatever they are.
+PLANTS = plants()
+NODE_CLASSES = {**{name: plant.load_class() for name, plant in PLANTS.items()},
                 'controller_node': ControllerNode, 'metrics_node': MetricsNode,
                 'markers_node': MarkersNode, 'cmd_vel_adapter': CmdVelAdapter,
                 'replay_node': ReplayNode}
@@ -71,11 +72,16 @@ def parameter_file():
 
 
 def file_parameters(document: dict, node: str) -> dict:
-    """Return what the file gives `node`: the '/**' section (if it takes it), its own."""
+    """Return what the file gives `node`: the '/**' section (if it takes it), its own.
+
+    A plant may have no section of its own (a plant package is added without editing
+    this file); it then runs on its table's defaults.
+    """
     shared = document['/**']['ros__parameters'] if node != 'replay_node' else {}
     if node == 'cmd_vel_adapter':  # it takes the wheel speeds, d_iw, N and the prefix
         shared = {k: v for k, v in shared.items() if k in wiring.ADAPTER_SHARED}
-    return {**shared, **document[f'/**/{node}']['ros__parameters']}
+    own = document.get(f'/**/{node}', {'ros__parameters': {}} if node in PLANTS else None)
+    return {**shared, **own['ros__parameters']}
 
 
 def test_the_installed_file_is_the_source_file():
@@ -83,10 +89,16 @@ def test_the_installed_file_is_the_source_file():
 
 
 def test_the_file_has_a_shared_section_and_one_section_per_node(parameter_file):
-    assert list(parameter_file) == ['/**/simulator_node', '/**/robotarium_plant',
-                                    '/**/controller_node', '/**/metrics_node',
-                                    '/**/markers_node', '/**/cmd_vel_adapter',
-                                    '/**/replay_node', '/**']
+    sections = list(parameter_file)
+    assert sections[-1] == '/**'
+    nodes = [section.removeprefix('/**/') for section in sections[:-1]]
+    assert all(section.startswith('/**/') for section in sections[:-1])
+    assert len(set(nodes)) == len(nodes)
+    # Every section is a node of the graph; every node but a plant has one.
+    assert set(nodes) <= set(wiring.NODES)
+    assert set(wiring.NODES) - set(PLANTS) <= set(nodes)
+    # The two plants of this workspace document theirs (a new plant need not).
+    assert {'simulator_node', 'robotarium_plant'} <= set(nodes) & set(PLANTS)
     assert set(parameter_file['/**']['ros__parameters']) == set(wiring.ROBOT_SPECS)
 
 
@@ -100,6 +112,9 @@ def test_every_declared_parameter_is_in_the_file_with_its_default(declared, para
                                                                   node):
     in_file = file_parameters(parameter_file, node)
     specs = wiring.node_specs(node)
+    if node in PLANTS and f'/**/{node}' not in parameter_file:
+        assert set(in_file) <= declared[node]
+        return
     assert set(in_file) == declared[node]
     for name, value in in_file.items():
         default = specs[name].default

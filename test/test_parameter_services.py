@@ -32,12 +32,12 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter, parameter_value_to_python
+from swarm_bringup import graph as wiring
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_core.initial import random_poses
 from swarm_kinematic_sim.simulator_node import SimulatorNode
 from swarm_recorder.metrics_node import MetricsNode
 from swarm_recorder.replay_node import ReplayNode
-from swarm_ros import wiring
 
 PARAMETER_FILE = WORKSPACE / 'src' / 'swarm_ros' / 'config' / 'swarm.yaml'
 REFERENCE_BAG = WORKSPACE / 'bags' / 'reference' / 'clf_ca_n6_seed1'

@@ -23,7 +23,7 @@ import subprocess
 import time
 
 import pytest
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters
 import yaml
 
 
@@ -85,7 +85,7 @@ def small_disk(tmp_path):
 
 def test_a_full_disk_stops_the_recording_not_the_metrics(small_disk):
     from swarm_bringup.lockstep import run_graph
-    from swarm_analysis.bag_io import read_run
+    from swarm_analysis.run_data import read_run
     duration = 20.0
     result = run_graph(GraphConfig(duration=duration, bag_dir=str(small_disk),
                                    run_name='full'))

@@ -33,7 +33,8 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from swarm_analysis.analysis import check_metrics
 from swarm_analysis.analyze_cli import main as analyze
-from swarm_analysis.bag_io import read_run, run_info_value
+from swarm_analysis.bag_metadata import run_info_value
+from swarm_analysis.run_data import read_run
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_core.laws import pair_potential
 from swarm_core.params import SwarmParams

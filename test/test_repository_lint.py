@@ -45,7 +45,7 @@ PACKAGE_XMLS = [p for p in XML_FILES if p.name == 'package.xml']
 
 
 def test_there_are_files_to_check():
-    assert len(PYTHON_FILES) > 10 and len(PACKAGE_XMLS) == 8
+    assert len(PYTHON_FILES) > 10 and len(PACKAGE_XMLS) >= 10
 
 
 @pytest.mark.parametrize('path', PYTHON_FILES, ids=lambda p: str(p.relative_to(WORKSPACE)))

@@ -23,6 +23,8 @@ simulator_info has a new run id), which the recorder puts in a bag of its own.
 
 from __future__ import annotations
 
+from pathlib import Path
+import re
 import signal
 import subprocess
 import time
@@ -33,7 +35,8 @@ import rclpy
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from swarm_analysis.bag_io import read_run
+from swarm_analysis.run_data import read_run
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmParams
@@ -42,7 +45,6 @@ from swarm_interfaces.msg import SwarmMetrics
 from swarm_ros import topics
 from swarm_ros.messages import ns_from_time
 from swarm_ros.qos import DATA_QOS
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters
 
 SEED = 5
 PERIOD_NS = 33_000_000
@@ -102,12 +104,18 @@ def stop(proc: subprocess.Popen) -> None:
                                                      ('lockstep', 'per_robot', True)])
 def test_any_one_node_restarted_and_the_graph_resumes(tmp_path, timing, transport, kill):
     """Restart each node in turn (the simulator by SIGKILL where `kill`)."""
-    config = GraphConfig(seed=SEED, duration=0.0, timing_mode=timing, bag_dir=str(tmp_path),
+    bags = tmp_path / 'bags'
+    config = GraphConfig(seed=SEED, duration=0.0, timing_mode=timing, bag_dir=str(bags),
                          run_name='r', transport=transport)
     values = node_parameters(config)
     commands = {node: node_command(node, values[node]) for node in values}
-    procs = {node: subprocess.Popen(commands[node]) for node in
-             ('metrics_node', 'controller_node', 'simulator_node')}
+    # The recorder's log (both of its processes), to read what it says of each bag.
+    log = open(tmp_path / 'metrics_node.log', 'w')
+
+    def start(node: str) -> subprocess.Popen:
+        return subprocess.Popen(commands[node], stderr=log if node == 'metrics_node' else None)
+
+    procs = {node: start(node) for node in ('metrics_node', 'controller_node', 'simulator_node')}
     watcher = Watcher()
     lockstep = timing == 'lockstep'
     try:
@@ -122,7 +130,7 @@ def test_any_one_node_restarted_and_the_graph_resumes(tmp_path, timing, transpor
             else:
                 stop(procs[node])
             restarted = time.monotonic()
-            procs[node] = subprocess.Popen(commands[node])
+            procs[node] = start(node)
             if node == 'simulator_node' and lockstep:
                 # A new run: step 0 again, then on.
                 watcher.wait(lambda: went_back(watcher.since(restarted), before) >= 40,
@@ -146,10 +154,16 @@ def test_any_one_node_restarted_and_the_graph_resumes(tmp_path, timing, transpor
         for proc in procs.values():
             proc.wait(timeout=30)
         watcher.close()
+        log.close()
     # Three bags: run 1 (until the simulator's restart), run 2 (until the recorder's),
     # and what the restarted recorder saw of run 2.
-    assert sorted(p.name for p in tmp_path.iterdir()) == ['r', 'r_2', 'r_3']
-    runs = [read_run(tmp_path / name) for name in ('r', 'r_2', 'r_3')]
+    assert sorted(p.name for p in bags.iterdir()) == ['r', 'r_2', 'r_3']
+    runs = [read_run(bags / name) for name in ('r', 'r_2', 'r_3')]
+    # "bag closed" names what that bag holds, not what the node published in all.
+    closed = dict(re.findall(r'bag closed: (\S+) \((\d+) metrics messages\)',
+                             (tmp_path / 'metrics_node.log').read_text()))
+    assert {Path(path).name: int(count) for path, count in closed.items()} == {
+        name: len(run.metrics) for name, run in zip(('r', 'r_2', 'r_3'), runs)}
     for run in runs:
         assert run.complete and len(run.metrics) >= 20
         assert not any('disagree' in w or 'backwards' in w for w in run.warnings), run.warnings

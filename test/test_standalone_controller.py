@@ -30,8 +30,8 @@ import subprocess
 
 from conftest import WORKSPACE
 import pytest
-from swarm_analysis.bag_io import read_run
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters
+from swarm_analysis.run_data import read_run
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters
 
 UP_TO = ('swarm_core', 'swarm_interfaces', 'swarm_ros', 'swarm_clf_controller')
 

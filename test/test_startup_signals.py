@@ -28,7 +28,7 @@ import threading
 import time
 
 import pytest
-from swarm_ros.wiring import node_command, node_specs
+from swarm_bringup.graph import node_command, node_specs
 
 #: Wall time within which a signalled process must be gone [s] (generous: a loaded box).
 BOUND_S = 5.0

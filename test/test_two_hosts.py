@@ -33,12 +33,12 @@ import subprocess
 
 import numpy as np
 import pytest
-from swarm_analysis.bag_io import read_run
+from swarm_analysis.run_data import read_run
+from swarm_bringup.graph import GraphConfig, node_command, node_parameters
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmParams
 from swarm_core.rollout import rollout
-from swarm_ros.wiring import GraphConfig, node_command, node_parameters
 
 
 def _ip(*args: str) -> subprocess.CompletedProcess:

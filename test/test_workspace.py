@@ -31,7 +31,7 @@ from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 
 PACKAGES = ('swarm_interfaces', 'swarm_core', 'swarm_ros', 'swarm_kinematic_sim',
             'swarm_clf_controller', 'swarm_analysis', 'swarm_recorder', 'swarm_robots',
-            'swarm_robotarium', 'swarm_bringup')
+            'swarm_robotarium', 'swarm_mujoco', 'swarm_bringup')
 EXECUTABLES = {
     'swarm_kinematic_sim': ('simulator_node',),
     'swarm_clf_controller': ('controller_node', 'markers_node'),
@@ -39,6 +39,7 @@ EXECUTABLES = {
     'swarm_recorder': ('metrics_node', 'replay_node'),
     'swarm_robots': ('cmd_vel_adapter',),
     'swarm_robotarium': ('robotarium_plant', 'swarm_robotarium_submission'),
+    'swarm_mujoco': ('mujoco_plant',),
 }
 
 
@@ -76,6 +77,9 @@ def test_executables_are_where_ros2_run_looks(pkg, exe):
     assert out.returncode == 0, out.stderr
     if exe == 'swarm_robotarium_submission':  # a plain command, not a node
         assert exe in out.stdout and '--out' in out.stdout
+        return
+    if exe == 'swarm_analyze':  # the offline analysis, not a node
+        assert 'usage: swarm_analyze' in out.stdout and '--figures' in out.stdout
         return
     shared = 'bag' if exe == 'replay_node' else 'num_robots'
     assert exe in out.stdout and shared in out.stdout and '--ros-args' in out.stdout

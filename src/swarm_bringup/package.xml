@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>swarm_core</exec_depend>
+  <exec_depend>swarm_interfaces</exec_depend>
   <exec_depend>swarm_ros</exec_depend>
   <exec_depend>swarm_kinematic_sim</exec_depend>
   <exec_depend>swarm_clf_controller</exec_depend>

@@ -35,9 +35,6 @@ setup(
     entry_points={
         'console_scripts': [
             'controller_node = swarm_clf_controller.controller_node:main',
-            'metrics_node = swarm_recorder.metrics_node:main',
-            'swarm_analyze = swarm_analysis.analyze_cli:main',
-            'replay_node = swarm_recorder.replay_node:main',
             'markers_node = swarm_clf_controller.markers_node:main',
         ],
     },

@@ -36,5 +36,9 @@ setup(
         'console_scripts': [
             'simulator_node = swarm_kinematic_sim.simulator_node:main',
         ],
+        # The plant's record: how the runners find it (swarm_ros.plant_registry).
+        'swarm_clf.plants': [
+            'simulator_node = swarm_kinematic_sim.specs:PLANT',
+        ],
     },
 )

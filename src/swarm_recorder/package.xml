@@ -21,7 +21,6 @@
   <exec_depend>swarm_analysis</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
 
-  <test_depend>swarm_clf_controller</test_depend>
 
   <test_depend>ament_copyright</test_depend>
   <test_depend>ament_flake8</test_depend>

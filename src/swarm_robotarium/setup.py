@@ -38,5 +38,9 @@ setup(
             'robotarium_plant = swarm_robotarium.plant_node:main',
             'swarm_robotarium_submission = swarm_robotarium.submission:main',
         ],
+        # The plant's record: how the runners find it (swarm_ros.plant_registry).
+        'swarm_clf.plants': [
+            'robotarium_plant = swarm_robotarium.specs:PLANT',
+        ],
     },
 )

@@ -27,7 +27,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 import sys
-from typing import Sequence, TextIO
+from typing import Iterable, Sequence, TextIO
 
 PROG = 'swarm_analyze'
 EXIT_OK = 0
@@ -145,7 +145,7 @@ def _positive(text: str) -> float:
     return value
 
 
-def _one_line(text: str) -> str:
+def _one_line(text: object) -> str:
     return ' '.join(str(text).split())
 
 
@@ -187,18 +187,22 @@ def _chosen_index(requested: int | None, count: int, label: str,
 
 
 def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
-    from swarm_analysis import analysis
+    from swarm_analysis.analysis import time_series
+    from swarm_analysis.summary import (describe_completeness, find_bags, load_runs, refusal,
+                                        summarize, summarize_run, summary_table,
+                                        write_runs_csv, write_summary_csv,
+                                        write_summary_json, write_timeseries_csv)
     report = _Reporter(err, args.quiet)
     path = Path(args.path)
-    bags = analysis.find_bags(path)
+    bags = find_bags(path)
     runs = []
     errors: list[str] = []
-    iterator = bags
+    iterator: Iterable[Path] = bags
     if len(bags) > 5 and not args.quiet and err.isatty():
         from tqdm import tqdm
         iterator = tqdm(bags, desc='reading bags', unit='bag', file=err)
     for bag in iterator:
-        loaded, problems = analysis.load_runs(bag)
+        loaded, problems = load_runs(bag)
         runs.extend(loaded)
         errors.extend(problems)
     for problem in errors:
@@ -213,8 +217,8 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     grouped = len(runs) > 1
     for run in runs:
         try:
-            ts = analysis.time_series(run)
-            summary = analysis.summarize_run(run, check=not args.no_check, series=ts)
+            ts = time_series(run)
+            summary = summarize_run(run, check=not args.no_check, series=ts)
         except Exception as exc:  # noqa: BLE001 (one bad run must not stop the rest)
             text = f'{run.path}: cannot be analysed ({type(exc).__name__}: {exc})'
             report.error(text)
@@ -227,7 +231,7 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                 report.warning(f'{run.path}: INCOMPLETE bag: {summary.missing}; '
                                'analysed as it is (--accept-incomplete)')
             elif grouped:
-                refused.append(analysis.refusal(summary))
+                refused.append(refusal(summary))
                 report.error(refused[-1])
                 continue
             else:
@@ -239,12 +243,12 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
     if not runs and not refused:
         report.error(f'nothing analysable at {path}')
         return EXIT_NOTHING_READABLE
-    summary = analysis.summarize(summaries, errors, refused)
-    out.write(analysis.summary_table(summary))
+    grouped_summary = summarize(summaries, errors, refused)
+    out.write(summary_table(grouped_summary))
     if len(runs) == 1 and not grouped:
         s = summaries[0]
         out.write(f'run {s.name}: {s.steps} samples over {s.duration:.3f} s, '
-                  f'{analysis.describe_completeness(s)}, '
+                  f'{describe_completeness(s)}, '
                   f'metrics check: {s.metrics_checked} samples, '
                   f'{s.metrics_mismatches} mismatches\n')
     out.flush()
@@ -260,11 +264,11 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         'json': args.json or (out_dir / 'summary.json' if out_dir else None),
     }
     if targets['csv']:
-        written.append(analysis.write_summary_csv(summary, targets['csv']))
+        written.append(write_summary_csv(grouped_summary, targets['csv']))
     if targets['runs']:
-        written.append(analysis.write_runs_csv(summary, targets['runs']))
+        written.append(write_runs_csv(grouped_summary, targets['runs']))
     if targets['json']:
-        written.append(analysis.write_summary_json(summary, targets['json']))
+        written.append(write_summary_json(grouped_summary, targets['json']))
 
     groups: dict[tuple[str, int], list[int]] = {}
     for i, s in enumerate(summaries):
@@ -278,7 +282,7 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
         if ts_target is None and out_dir is not None:
             ts_target = out_dir / f'timeseries_{suffix}_{runs[pick].path.name}.csv'
         if ts_target is not None:
-            written.append(analysis.write_timeseries_csv(series[pick], ts_target))
+            written.append(write_timeseries_csv(series[pick], ts_target))
         if args.figures:
             written.extend(_figures(runs, series, members, chosen, out_dir, suffix, report))
         if animate:

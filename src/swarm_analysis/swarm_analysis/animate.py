@@ -37,14 +37,16 @@ from pathlib import Path
 import shutil
 import subprocess
 import tempfile
-from typing import Sequence
+from typing import Any, IO, Sequence
 
 import numpy as np
 from swarm_analysis.analysis import _run_start_ns, run_params, time_series, TimeSeries
-from swarm_analysis.bag_io import run_info_value, RunData
+from swarm_analysis.bag_metadata import run_info_value
 from swarm_analysis.figures import modes_at, SwarmView
+from swarm_analysis.run_data import RunData
 from swarm_core import style
 from swarm_core.params import SwarmClfError, SwarmParams, validate_target
+from swarm_core.strategies import needs_target
 
 __all__ = ['Animation', 'MAX_FPS', 'animate_run', 'default_suffix', 'ffmpeg_path',
            'frame_times', 'recorded_target', 'swarm_limits']
@@ -123,7 +125,8 @@ def frame_times(t_first: float, t_last: float, *, speed: float = 1.0, fps: float
     return lo + np.arange(count) * step
 
 
-def swarm_limits(poses: np.ndarray, r: float, target: Sequence[float] | None = None,
+def swarm_limits(poses: np.ndarray, r: float,
+                 target: Sequence[float] | np.ndarray | None = None,
                  *, pad: float = 4.0) -> tuple[float, float, float, float]:
     """Return (x_min, x_max, y_min, y_max) holding every pose and the target, m.
 
@@ -143,8 +146,11 @@ def swarm_limits(poses: np.ndarray, r: float, target: Sequence[float] | None = N
 
 
 def recorded_target(run: RunData) -> np.ndarray | None:
-    """Return the clf_track target [x, y] the run description records, else None."""
-    if run.strategy != 'clf_track':
+    """Return the target [x, y] the run description records, else None.
+
+    Only for a strategy that needs a target (`swarm_core.strategies.needs_target`).
+    """
+    if not needs_target(run.strategy):
         return None
     value = run_info_value(run.run_info, 'target')
     try:
@@ -160,7 +166,7 @@ class _GifWriter:
         self._path = path
         self._duration_ms = 1000.0 / fps
         self._palette = None
-        self._frames = []
+        self._frames: list[Any] = []
 
     def add(self, image) -> None:
         from PIL import Image
@@ -212,15 +218,18 @@ class _Mp4Writer:
              'rgb24', '-s', f'{width}x{height}', '-framerate', f'{fps:g}', '-i', 'pipe:0',
              '-an', '-pix_fmt', 'yuv420p', '-movflags', '+faststart', str(path)],
             stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=self._log)
+        if self._proc.stdin is None:  # pragma: no cover - stdin=PIPE gives one
+            raise SwarmClfError(f'{path}: no pipe to ffmpeg')
+        self._stdin: IO[bytes] = self._proc.stdin
 
     def add(self, image) -> None:
         try:
-            self._proc.stdin.write(image.tobytes())
+            self._stdin.write(image.tobytes())
         except BrokenPipeError:
             self._fail()
 
     def close(self) -> None:
-        self._proc.stdin.close()
+        self._stdin.close()
         if self._proc.wait() != 0:
             self._fail()
         self._log.close()
@@ -243,12 +252,12 @@ class _Mp4Writer:
 def animate_run(run: RunData, path: str | Path, *, series: TimeSeries | None = None,
                 params: SwarmParams | None = None, speed: float = 1.0, fps: float = 10.0,
                 start: float | None = None, end: float | None = None,
-                target: Sequence[float] | None = None,
+                target: Sequence[float] | np.ndarray | None = None,
                 size_px: tuple[int, int] = (480, 600)) -> Animation:
     """Animate a run into a GIF or an MP4 (by the suffix of `path`).
 
     Args:
-        run: A run from `bag_io.read_run` with at least one complete pose set.
+        run: A run from `run_data.read_run` with at least one complete pose set.
         path: File to write, ending in .gif or .mp4 (folders are created).
         series: The run's `analysis.time_series` (default: computed).
         params: The robot model (default: the run's, `analysis.run_params`).
@@ -256,7 +265,7 @@ def animate_run(run: RunData, path: str | Path, *, series: TimeSeries | None = N
         fps: Frames per second of video.
         start: First frame's time, s from the run's start (default: its first pose set).
         end: Last frame's time at most, s from the run's start (default: its last).
-        target: The clf_track target [x, y], m (default: `recorded_target`).
+        target: The target [x, y], m, e.g. clf_track's (default: `recorded_target`).
         size_px: (width, height) of the frames, even numbers of pixels.
 
     Returns:

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The one plotting module: the paper's Figures 3-5 and the animation's frames (Agg; no rclpy).
+"""The run figures: the paper's Figures 3-5 and the animation's frames (Agg; no rclpy).
 
 - Fig. 3 `plot_final_configuration`: the robots at the final time, as discs of radius
   r coloured by their last mode, with their heading, the dashed fictitious disc of
@@ -28,6 +28,9 @@
   delta~ over time with kappa = 1 and delta*. Drawn by blitting: the static figure once,
   then only the artists that move, so a frame takes milliseconds.
 
+A sweep's figures (eta, time to kappa = 1 and collisions along an axis) are in
+`swarm_analysis.sweep_figures`, drawn the same way.
+
 One style for all (`swarm_core.style`, shared with the markers): the mode
 colours, the reference lines (kappa = 1, delta*) in `style.REFERENCE_COLOR`, and axes
 labelled with their units. Figures are drawn on `matplotlib.figure.Figure` objects with
@@ -38,7 +41,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import NamedTuple, Sequence
+from typing import Sequence
 import warnings
 
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -48,21 +51,19 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 import numpy as np
 from swarm_analysis.analysis import run_params, TimeSeries
-from swarm_analysis.bag_io import RunData
+from swarm_analysis.run_data import RunData
 from swarm_core import style
 from swarm_core.params import SwarmParams
 
 __all__ = [
-    'SweepCurve',
     'SwarmView',
     'default_run_index',
     'modes_at',
     'plot_final_configuration',
-    'plot_collisions',
     'plot_metrics_over_runs',
-    'plot_sweep_axis',
     'plot_vdot_sigma',
     'resample',
+    'save_figure',
 ]
 
 _DPI = 120
@@ -78,7 +79,8 @@ def default_run_index(count: int) -> int:
     return max(0, (count + 1) // 2 - 1)
 
 
-def _save(fig: Figure, path: str | Path) -> Path:
+def save_figure(fig: Figure, path: str | Path) -> Path:
+    """Save a figure as PNG through the Agg canvas (folders are created); return the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     FigureCanvasAgg(fig)
@@ -90,7 +92,7 @@ def modes_at(run: RunData, stamps_ns: np.ndarray) -> tuple[np.ndarray, np.ndarra
     """Return the modes the controller had chosen at each stamp: its newest decision.
 
     Args:
-        run: A run from `bag_io.read_run`.
+        run: A run from `run_data.read_run`.
         stamps_ns: (K,) stamps, ns.
 
     Returns:
@@ -123,7 +125,7 @@ def plot_final_configuration(run: RunData, path: str | Path, *,
     The discs have the colours of the modes of the last decision (grey without one).
 
     Args:
-        run: A run from `bag_io.read_run` with at least one complete pose set.
+        run: A run from `run_data.read_run` with at least one complete pose set.
         path: PNG file to write (folders are created).
         params: Robot parameters (r, d_bar); default: the run's.
         title: Figure title; default names the run, strategy, N and time.
@@ -140,8 +142,8 @@ def plot_final_configuration(run: RunData, path: str | Path, *,
     params = params or run_params(run)[0]
     poses = run.poses[-1]
     t = (run.pose_stamps_ns[-1] - run.pose_stamps_ns[0]) * 1e-9
-    modes, known = modes_at(run, run.pose_stamps_ns[-1:])
-    modes = modes[0] if known[0] else None
+    recorded, known = modes_at(run, run.pose_stamps_ns[-1:])
+    modes = recorded[0] if known[0] else None
     fig = Figure(figsize=(6.0, 6.0))
     ax = fig.add_subplot()
     r, r_bar = params.r, params.d_bar / 2.0
@@ -174,7 +176,7 @@ def plot_final_configuration(run: RunData, path: str | Path, *,
                  f'{run.strategy}, N = {run.num_robots}, r = {r:g} m, '
                  rf'dashed: $\bar d / 2$ = {r_bar:.4g} m', fontsize=9)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_vdot_sigma(series: TimeSeries, path: str | Path, *,
@@ -220,7 +222,7 @@ def plot_vdot_sigma(series: TimeSeries, path: str | Path, *,
                    fontsize=9)
     fig.suptitle(title or f'{series.name}: CLF derivative and switching string', fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def resample(series: TimeSeries, name: str, grid: np.ndarray) -> np.ndarray:
@@ -302,129 +304,7 @@ def plot_metrics_over_runs(series: Sequence[TimeSeries], path: str | Path, *,
     axes[-1].set_xlabel('t [s]')
     fig.suptitle(title or 'Performance metrics over time', fontsize=10)
     fig.tight_layout()
-    return _save(fig, path)
-
-
-class SweepCurve(NamedTuple):
-    """One strategy's values along a sweep axis (the arrays share the axis values `x`).
-
-    Attributes:
-        label: The strategy as the legend shows it.
-        x: Axis values.
-        eta_mean: Mean final eta [%].
-        eta_low: 10th percentile of the final eta [%].
-        eta_high: 90th percentile of the final eta [%].
-        time_to_kappa1: Mean time to kappa = 1 of the runs that reach it [s].
-        reached: Text at each point where not every run reached kappa = 1 ('' elsewhere).
-        collision_share: Runs with a collision [%].
-        collision_events: Collision events (a pair starting to overlap) per run.
-
-    """
-
-    label: str
-    x: np.ndarray
-    eta_mean: np.ndarray
-    eta_low: np.ndarray
-    eta_high: np.ndarray
-    time_to_kappa1: np.ndarray
-    reached: Sequence[str]
-    collision_share: np.ndarray
-    collision_events: np.ndarray
-
-
-def plot_sweep_axis(curves: Sequence[SweepCurve], path: str | Path, *, xlabel: str,
-                    title: str, subtitle: str, paper_eta: float | None = None) -> Path:
-    """Draw eta and time to kappa = 1 against one sweep axis, as PNG.
-
-    (a) final eta [%]: mean, and the band from the 10th to the 90th percentile (symmetric
-    log scale), with delta* (eta = 0) and, if given, the paper's eta; (b) mean time to
-    kappa = 1 [s] of the runs that reach it.
-
-    Args:
-        curves: One per strategy.
-        path: PNG file to write.
-        xlabel: Axis label with its unit.
-        title: Figure title.
-        subtitle: What the runs are (N, runs, duration), for the panel titles.
-        paper_eta: The paper's Table 2 eta [%] to draw, or None.
-
-    Returns:
-        The path written.
-
-    """
-    fig = Figure(figsize=(7.0, 6.5))
-    ax_eta, ax_time = fig.subplots(2, 1, sharex=True)
-    lowest = 0.0
-    for curve in curves:
-        line, = ax_eta.plot(curve.x, curve.eta_mean, marker='o', markersize=3,
-                            linewidth=1.2, label=curve.label)
-        ax_eta.fill_between(curve.x, curve.eta_low, curve.eta_high, color=line.get_color(),
-                            alpha=0.12, linewidth=0)
-        lowest = min(lowest, float(np.nanmin(curve.eta_low)))
-        ax_time.plot(curve.x, curve.time_to_kappa1, marker='o', markersize=3, linewidth=1.2,
-                     label=curve.label, color=line.get_color())
-        for xi, ti, text in zip(curve.x, curve.time_to_kappa1, curve.reached):
-            if text and math.isfinite(ti):
-                ax_time.annotate(text, (xi, ti), fontsize=6, textcoords='offset points',
-                                 xytext=(2, 3), color=line.get_color())
-    if paper_eta is not None:
-        ax_eta.axhline(paper_eta, color='tab:gray', linestyle='--', linewidth=0.9,
-                       label="paper's Table 2 (CLF, T = 0.033 s)")
-    ax_eta.axhline(0.0, color=style.REFERENCE_COLOR, linewidth=1.2,
-                   label=r'$\delta^*$ ($\eta$ = 0)')
-    ax_eta.set_yscale('symlog', linthresh=1.0)
-    ax_eta.set_ylim(bottom=1.1 * lowest)
-    ax_eta.set_ylabel(r'final $\eta$ [%]')
-    ax_eta.set_title(rf'(a) dispersion error $\eta$, {subtitle}: mean, 10-90 % band',
-                     fontsize=9)
-    ax_time.set_ylabel(r'time to $\kappa$ = 1 [s] (mean)')
-    ax_time.set_title(r'(b) time to $\kappa$ = 1 (runs that reach it; count where '
-                      'not all do)', fontsize=9)
-    ax_time.set_xlabel(xlabel)
-    for ax in (ax_eta, ax_time):
-        ax.grid(True, linewidth=0.3)
-        ax.legend(loc='best', fontsize=7)
-    fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    return _save(fig, path)
-
-
-def plot_collisions(curves: Sequence[SweepCurve], path: str | Path, *, xlabel: str,
-                    subtitle: str) -> Path:
-    """Draw the runs with a collision [%] and the collision events per run, as PNG.
-
-    Args:
-        curves: One per strategy (their collision arrays).
-        path: PNG file to write.
-        xlabel: Axis label with its unit (e.g. the delay [samples]).
-        subtitle: What the runs are, for the panel titles.
-
-    Returns:
-        The path written.
-
-    """
-    fig = Figure(figsize=(7.0, 6.0))
-    ax_runs, ax_events = fig.subplots(2, 1, sharex=True)
-    for curve in curves:
-        line, = ax_runs.plot(curve.x, curve.collision_share, marker='o', markersize=3,
-                             linewidth=1.2, label=curve.label)
-        ax_events.plot(curve.x, curve.collision_events, marker='o', markersize=3,
-                       linewidth=1.2, label=curve.label, color=line.get_color())
-    ax_runs.set_ylabel('runs with a collision [%]')
-    ax_runs.set_title(f'(a) runs in which two bodies overlapped (closer than 2 r), '
-                      f'{subtitle}', fontsize=9)
-    ax_events.set_yscale('symlog', linthresh=1.0)
-    ax_events.set_ylim(bottom=0.0)
-    ax_events.set_ylabel('collision events per run')
-    ax_events.set_title('(b) collision events (a pair starting to overlap) per run',
-                        fontsize=9)
-    ax_events.set_xlabel(xlabel)
-    for ax in (ax_runs, ax_events):
-        ax.grid(True, linewidth=0.3)
-        ax.legend(loc='best', fontsize=7)
-    fig.suptitle(f'Sweep: collisions against the {xlabel.split(" [")[0]}', fontsize=10)
-    fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 class SwarmView:
@@ -443,7 +323,8 @@ class SwarmView:
 
     def __init__(self, series: TimeSeries, params: SwarmParams,
                  limits: tuple[float, float, float, float], *,
-                 window: tuple[float, float], target: Sequence[float] | None = None,
+                 window: tuple[float, float],
+                 target: Sequence[float] | np.ndarray | None = None,
                  title: str = '', size_px: tuple[int, int] = (480, 600),
                  dpi: int = 80) -> None:
         """Lay out the figure and draw its static part.
@@ -573,7 +454,8 @@ class SwarmView:
         self._discs.set_edgecolor(colors)
         tip = xy + style.HEADING_LENGTH * r * np.column_stack([np.cos(poses[:, 2]),
                                                                np.sin(poses[:, 2])])
-        self._headings.set_segments(np.stack([xy, tip], axis=1))
+        # An (N, 2, 2) array is N segments to matplotlib; its stub asks for a Sequence.
+        self._headings.set_segments(np.stack([xy, tip], axis=1))  # type: ignore[arg-type]
         links, close = style.link_pairs(xy, r)
         self._links.set_segments(xy[links])
         self._close.set_segments(xy[close])

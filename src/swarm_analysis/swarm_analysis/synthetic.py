@@ -30,7 +30,8 @@ import sys
 import time
 
 import numpy as np
-from swarm_analysis.bag_io import BagWriter, make_typestore
+from swarm_analysis.bag_reader import make_typestore
+from swarm_analysis.bag_writer import BagWriter
 from swarm_core.geometry import transmit_poses, yaw_to_quaternion
 from swarm_core.params import SwarmParams
 from swarm_ros import topics
@@ -215,8 +216,10 @@ def killed_writer_main() -> None:
     chunk_bytes = int(sys.argv[3]) if len(sys.argv) > 3 else 2048
     run = write_run(path, n=3, steps=steps, use_core=False, chunk_bytes=chunk_bytes,
                     close=False)
-    print(f'flushed {run.writer.messages_flushed} written {run.writer.messages_written}',
-          flush=True)
+    writer = run.writer
+    if writer is None:  # pragma: no cover - close=False keeps the writer
+        raise RuntimeError('write_run closed the writer')
+    print(f'flushed {writer.messages_flushed} written {writer.messages_written}', flush=True)
     time.sleep(60)
 
 

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Tests of analysis: time series, the metrics recompute, run and group summaries."""
+"""Tests of analysis and summary: time series, the metrics recompute, run and group summaries."""
 
 from __future__ import annotations
 
@@ -23,7 +23,11 @@ import math
 import numpy as np
 import pytest
 from swarm_analysis import analysis
-from swarm_analysis.bag_io import read_run
+from swarm_analysis.run_data import read_run
+from swarm_analysis.summary import (find_bags, group_fields, load_runs, run_fields,
+                                    STAT_FIELDS, summarize, summarize_run, SUMMARY_SCHEMA,
+                                    summary_table, write_runs_csv, write_summary_csv,
+                                    write_summary_json, write_timeseries_csv)
 from swarm_analysis.synthetic import T_NS, write_run
 from swarm_core.metrics import compute_metrics
 from swarm_core.params import SwarmParams
@@ -63,7 +67,7 @@ def test_a_corrupted_recorded_value_is_reported(tmp_path, field):
     assert bad.recomputed == pytest.approx(run.metrics[field][6], rel=1e-12)
     assert bad.recorded == pytest.approx(run.metrics[field][6] * factor, rel=1e-12)
     assert field in check.describe() and 't=0.198 s' in check.describe()
-    summary = analysis.summarize_run(data)
+    summary = summarize_run(data)
     assert summary.metrics_mismatches == 1
     assert any('differ from the recompute' in w for w in summary.warnings)
 
@@ -100,7 +104,7 @@ def test_time_series_of_one_run(tmp_path):
     np.testing.assert_array_equal(series.v_dot, run.metrics['v_dot'])
     np.testing.assert_array_equal(series.sigma, run.modes)
     np.testing.assert_allclose(series.sigma_t, series.t)
-    out = analysis.write_timeseries_csv(series, tmp_path / 'ts.csv')
+    out = write_timeseries_csv(series, tmp_path / 'ts.csv')
     rows = list(csv.DictReader(out.open()))
     assert len(rows) == 9
     assert [r['sigma'] for r in rows] == [''.join('1' if b else '0' for b in m)
@@ -125,7 +129,7 @@ def _cluster_poses():
 def test_time_to_kappa1_and_collision_events(tmp_path):
     poses = _cluster_poses()
     run = write_run(tmp_path / 'run', n=3, seed=0, poses=poses)
-    summary = analysis.summarize_run(read_run(run.path))
+    summary = summarize_run(read_run(run.path))
     assert summary.time_to_kappa1 == pytest.approx(4 * T_NS * 1e-9)
     assert summary.kappa == 1.0
     assert (summary.collisions, summary.collision_steps) == (2, 3)
@@ -133,7 +137,7 @@ def test_time_to_kappa1_and_collision_events(tmp_path):
     assert summary.metrics_mismatches == 0 and summary.steps == 11
     assert summary.duration == pytest.approx(10 * T_NS * 1e-9)
     never = write_run(tmp_path / 'never', n=3, seed=0, poses=poses[:4])
-    assert math.isnan(analysis.summarize_run(read_run(never.path)).time_to_kappa1)
+    assert math.isnan(summarize_run(read_run(never.path)).time_to_kappa1)
 
 
 def test_collision_events_for_large_swarms_agree_with_a_brute_force():
@@ -173,19 +177,19 @@ def _make_experiment(root):
 
 def test_find_bags_in_natural_order(tmp_path):
     _make_experiment(tmp_path)
-    names = [p.name for p in analysis.find_bags(tmp_path)]
+    names = [p.name for p in find_bags(tmp_path)]
     assert names == ['run_1', 'run_2', 'run_5', 'run_10']
-    assert analysis.find_bags(tmp_path / 'run_2') == [tmp_path / 'run_2']
-    assert analysis.find_bags(tmp_path / 'figures') == [tmp_path / 'figures']
+    assert find_bags(tmp_path / 'run_2') == [tmp_path / 'run_2']
+    assert find_bags(tmp_path / 'figures') == [tmp_path / 'figures']
 
 
 def test_summary_of_a_directory(tmp_path):
     runs = _make_experiment(tmp_path)
-    loaded, errors = analysis.load_runs(tmp_path)
+    loaded, errors = load_runs(tmp_path)
     assert [r.path.name for r in loaded] == ['run_1', 'run_2', 'run_10']
     assert len(errors) == 1 and 'run_5' in errors[0] and 'empty directory' in errors[0]
-    summaries = [analysis.summarize_run(r) for r in loaded]
-    summary = analysis.summarize(summaries, errors)
+    summaries = [summarize_run(r) for r in loaded]
+    summary = summarize(summaries, errors)
     assert [(g.strategy, g.num_robots, g.runs) for g in summary.groups] == \
         [('clf_ca', 4, 2), ('sa', 4, 1)]
     clf = summary.groups[0]
@@ -197,19 +201,19 @@ def test_summary_of_a_directory(tmp_path):
     expected_eta = [runs[0].metrics['eta'][-1], runs[2].metrics['eta'][-1]]
     assert clf.stats['eta']['mean'] == pytest.approx(np.mean(expected_eta))
 
-    out = analysis.write_summary_csv(summary, tmp_path / 'out' / 'summary.csv')
+    out = write_summary_csv(summary, tmp_path / 'out' / 'summary.csv')
     with out.open() as f:
         reader = csv.DictReader(f)
         rows = list(reader)
-        assert reader.fieldnames == analysis.group_fields()
+        assert reader.fieldnames == group_fields()
     assert len(rows) == 2 and rows[0]['strategy'] == 'clf_ca'
     assert float(rows[0]['delta_mean']) == pytest.approx(np.mean(finals))
     assert rows[0]['runs'] == '2'
-    for name in analysis.STAT_FIELDS:
+    for name in STAT_FIELDS:
         assert f'{name}_mean' in rows[0] and f'{name}_std' in rows[0]
 
-    doc = _strict_json(analysis.write_summary_json(summary, tmp_path / 's.json').read_text())
-    assert doc['schema'] == analysis.SUMMARY_SCHEMA
+    doc = _strict_json(write_summary_json(summary, tmp_path / 's.json').read_text())
+    assert doc['schema'] == SUMMARY_SCHEMA
     assert set(doc) == {'schema', 'groups', 'runs', 'errors', 'refused'}
     group = doc['groups'][0]
     assert set(group['delta']) == {'mean', 'min', 'max', 'std'}
@@ -217,15 +221,15 @@ def test_summary_of_a_directory(tmp_path):
     assert {'runs_kappa1', 'collisions_total', 'runs_with_collision',
             'metrics_mismatches', 'incomplete_runs'} <= set(group)
     assert len(doc['runs']) == 3 and doc['errors'] == errors
-    assert set(doc['runs'][0]) == set(analysis.run_fields())
+    assert set(doc['runs'][0]) == set(run_fields())
     assert doc['runs'][1]['strategy'] == 'sa'
 
-    out = analysis.write_runs_csv(summary, tmp_path / 'runs.csv')
+    out = write_runs_csv(summary, tmp_path / 'runs.csv')
     rows = list(csv.DictReader(out.open()))
     assert [r['name'] for r in rows] == ['run_1', 'run_2', 'run_10']
     assert float(rows[2]['delta']) == runs[2].metrics['delta'][-1]
 
-    table = analysis.summary_table(summary)
+    table = summary_table(summary)
     assert 'clf_ca, N = 4: 2 runs' in table and 'sa, N = 4: 1 runs' in table
     assert f'{np.mean(finals):.4g}' in table
     assert '1 bag(s) could not be read' in table
@@ -233,12 +237,12 @@ def test_summary_of_a_directory(tmp_path):
 
 def test_nan_values_become_null_and_empty_in_outputs(tmp_path):
     run = write_run(tmp_path / 'r', n=3, steps=3, seed=0, poses=_cluster_poses()[:3])
-    summary = analysis.summarize([analysis.summarize_run(read_run(run.path))])
+    summary = summarize([summarize_run(read_run(run.path))])
     assert math.isnan(summary.runs[0].time_to_kappa1)
-    doc = _strict_json(analysis.write_summary_json(summary, tmp_path / 's.json').read_text())
+    doc = _strict_json(write_summary_json(summary, tmp_path / 's.json').read_text())
     assert doc['runs'][0]['time_to_kappa1'] is None
     assert doc['groups'][0]['time_to_kappa1']['mean'] is None
-    row = next(csv.DictReader(analysis.write_runs_csv(summary, tmp_path / 'r.csv').open()))
+    row = next(csv.DictReader(write_runs_csv(summary, tmp_path / 'r.csv').open()))
     assert row['time_to_kappa1'] == ''
 
 
@@ -249,12 +253,12 @@ def test_cut_bag_is_summarised_as_incomplete(tmp_path):
         f.truncate(mcap.stat().st_size * 2 // 3)
     (run.path / 'metadata.yaml').unlink()
     data = read_run(run.path)
-    summary = analysis.summarize_run(data)
+    summary = summarize_run(data)
     assert not summary.complete and 0 < summary.steps < 80
     assert summary.metrics_mismatches == 0 and summary.metrics_checked > 0
     k = summary.steps
     assert summary.delta == run.metrics['delta'][k - 1]
-    group = analysis.summarize([summary]).groups[0]
+    group = summarize([summary]).groups[0]
     assert group.incomplete_runs == 1
 
 

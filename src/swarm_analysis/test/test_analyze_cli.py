@@ -23,8 +23,8 @@ import sys
 
 import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
-from swarm_analysis import analysis
 from swarm_analysis.analyze_cli import main
+from swarm_analysis.summary import SUMMARY_SCHEMA
 from swarm_analysis.synthetic import shared_typestore, write_run
 
 
@@ -82,7 +82,7 @@ def test_directory_with_good_and_bad_bags(experiment, capsys):
     for name in names:
         assert (out_dir / name).stat().st_size > 0
     doc = json.loads((out_dir / 'summary.json').read_text())
-    assert doc['schema'] == analysis.SUMMARY_SCHEMA and len(doc['runs']) == 3
+    assert doc['schema'] == SUMMARY_SCHEMA and len(doc['runs']) == 3
     assert len(doc['errors']) == 2
     rows = list(csv.DictReader((out_dir / 'runs.csv').open()))
     assert [r['name'] for r in rows] == ['run_1', 'run_2', 'run_3']

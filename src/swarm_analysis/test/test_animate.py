@@ -29,8 +29,10 @@ import pytest
 from swarm_analysis import analysis
 from swarm_analysis.analyze_cli import main
 from swarm_analysis.animate import animate_run, frame_times
-from swarm_analysis.bag_io import iter_raw_messages, read_run
+from swarm_analysis.bag_reader import iter_raw_messages
 from swarm_analysis.figures import SwarmView
+from swarm_analysis.run_data import read_run
+from swarm_analysis.summary import summarize_run
 from swarm_analysis.synthetic import T_NS, write_run
 from swarm_core import style
 from swarm_core.params import SwarmClfError, SwarmParams
@@ -218,7 +220,7 @@ def test_a_bag_with_markers_is_analysed_animated_and_replayed(tmp_path):
     bag.close()
     recorded = read_run(synthetic.path)
     assert recorded.topic_counts[topic] == 4
-    summary = analysis.summarize_run(recorded)
+    summary = summarize_run(recorded)
     assert summary.metrics_checked == 12 and summary.metrics_mismatches == 0
     assert not summary.warnings and not recorded.warnings
     assert animate_run(recorded, tmp_path / 'a.gif', speed=0.5).frames == 8

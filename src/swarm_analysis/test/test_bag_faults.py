@@ -27,9 +27,13 @@ import subprocess
 from mcap.reader import make_reader
 import numpy as np
 import pytest
-from swarm_analysis import bag_faults, bag_io
+from swarm_analysis import bag_faults, bag_writer
 from swarm_analysis.analyze_cli import EXIT_INCOMPLETE, main as analyze
-from swarm_analysis.bag_io import BagWriteError, BagWriter, read_run
+from swarm_analysis.bag_errors import BagWriteError
+from swarm_analysis.bag_metadata import CUSTOM_DATA_KEY
+from swarm_analysis.bag_reader import iter_raw_messages
+from swarm_analysis.bag_writer import BagWriter
+from swarm_analysis.run_data import read_run
 from swarm_analysis.synthetic import shared_typestore as typestore, T_NS, write_run
 from swarm_ros import topics
 import yaml
@@ -383,14 +387,14 @@ def disk(monkeypatch):
         disks.append(_Disk(path, None))
         return io.BufferedWriter(disks[-1])
 
-    monkeypatch.setattr(bag_io, '_open_new', open_new)
+    monkeypatch.setattr(bag_writer, '_open_new', open_new)
     return disks
 
 
 def _custom_run(path: Path) -> dict:
     meta = yaml.safe_load((path / 'metadata.yaml').read_text())
     return json.loads(meta['rosbag2_bagfile_information']['custom_data'][
-        bag_io.CUSTOM_DATA_KEY])
+        CUSTOM_DATA_KEY])
 
 
 def _check_failed_bag(bag: BagWriter, written: list, flushed: int) -> None:
@@ -410,7 +414,7 @@ def _check_failed_bag(bag: BagWriter, written: list, flushed: int) -> None:
 
 def data_messages(path: Path) -> list:
     """Return every message of the bag, in log-time order."""
-    return bag_io.iter_raw_messages(path)[0]
+    return iter_raw_messages(path)[0]
 
 
 def _fill(bag: BagWriter, steps: int) -> tuple[list, int | None]:

@@ -22,7 +22,7 @@ from matplotlib.image import imread
 import numpy as np
 import pytest
 from swarm_analysis import analysis, figures
-from swarm_analysis.bag_io import read_run
+from swarm_analysis.run_data import read_run
 from swarm_analysis.synthetic import T_NS, write_run
 
 PNG_MAGIC = b'\x89PNG\r\n\x1a\n'

@@ -12,13 +12,7 @@
   <arg name="robot_prefix" default="robot"
        description="Topics /&lt;prefix&gt;_&lt;i&gt;/pose and /&lt;prefix&gt;_&lt;i&gt;/mode"/>
   <arg name="strategy" default="clf_ca"
-       description="Switching law: clf, clf_ca (collision avoidance), clf_track, clf_predictive or sa">
-    <choice value="clf"/>
-    <choice value="clf_ca"/>
-    <choice value="clf_track"/>
-    <choice value="clf_predictive"/>
-    <choice value="sa"/>
-  </arg>
+       description="Switching law: any strategy registered in swarm_core.strategies (README's strategy table); the controller refuses another, naming them"/>
   <arg name="pose_timeout" default="0.2"
        description="Wait for the rest of a pose set [s]; then missing robots get mode 0"/>
   <arg name="record" default="true" description="Record the run to a bag"/>

@@ -1,9 +1,12 @@
 <?xml version="1.0"?>
 <!-- Copyright 2026 swarm_clf developers. SPDX-License-Identifier: Apache-2.0
 
-     The whole swarm graph: metrics_node (records the bag), controller_node and
-     simulator_node, each with the one parameter file and the run's values.
+     The whole swarm graph: metrics_node (records the bag), controller_node and the
+     plant (simulator_node, or plant:=<name> plant_package:=<package> for any installed
+     plant), each with the one parameter file and the run's values.
        ros2 launch swarm_bringup swarm.launch.xml num_robots:=10 strategy:=sa seed:=3
+     XML cannot look a plant's package up from its entry point, so both are arguments.
+     A plant ignores the values it does not declare (arena_width with robotarium_plant).
      Every <param name= value=> comes after the <param from=> of its node: launch_ros
      passes them in that order, each name/value pair in a '/**' section of a file of its
      own, so it overrides the file (whose '/**' section is last, see swarm.yaml).
@@ -11,13 +14,7 @@
 <launch>
   <arg name="num_robots" default="6" description="Number of robots N"/>
   <arg name="strategy" default="clf_ca"
-       description="Switching law: clf, clf_ca (collision avoidance), clf_track, clf_predictive or sa">
-    <choice value="clf"/>
-    <choice value="clf_ca"/>
-    <choice value="clf_track"/>
-    <choice value="clf_predictive"/>
-    <choice value="sa"/>
-  </arg>
+       description="Switching law: any strategy registered in swarm_core.strategies (README's strategy table); the controller refuses another, naming them"/>
   <arg name="timing_mode" default="lockstep"
        description="lockstep (as fast as the controller answers, with /clock) or realtime">
     <choice value="lockstep"/>
@@ -29,10 +26,14 @@
     <choice value="batched"/>
     <choice value="both"/>
   </arg>
+  <arg name="plant" default="simulator_node"
+       description="The plant: an installed one (entry points swarm_clf.plants), e.g. simulator_node or robotarium_plant (then integrator:=euler in the parameter file)"/>
+  <arg name="plant_package" default="swarm_kinematic_sim"
+       description="The plant's package: swarm_kinematic_sim (simulator_node), swarm_robotarium (robotarium_plant)"/>
   <arg name="arena_width" default="3.2"
-       description="Width of the initial-position rectangle [m]; grow it with N"/>
+       description="Width of the initial-position rectangle [m]; grow it with N (a plant that declares it)"/>
   <arg name="arena_height" default="2.0"
-       description="Height of the initial-position rectangle [m]; grow it with N"/>
+       description="Height of the initial-position rectangle [m]; grow it with N (a plant that declares it)"/>
   <arg name="seed" default="1" description="Seed of the random initial poses"/>
   <arg name="duration" default="40.0"
        description="Simulated time [s], then the simulator and the recorder exit; 0 = forever"/>
@@ -41,6 +42,8 @@
   <arg name="run_name" default=""
        description="Name of the bag folder; empty: run_&lt;date&gt;_&lt;time&gt;"/>
   <arg name="bag_dir" default="bags" description="Folder of the bags"/>
+  <arg name="markers" default="false"
+       description="true: also start markers_node, the swarm for RViz or Foxglove on /swarm/markers"/>
   <arg name="namespace" default="/"
        description="ROS namespace of the whole graph, e.g. /lab1: two graphs share a domain"/>
 
@@ -65,8 +68,18 @@
     <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
   </node>
 
-  <node pkg="swarm_kinematic_sim" exec="simulator_node" name="simulator_node"
-        namespace="$(var namespace)" output="screen">
+  <node pkg="swarm_clf_controller" exec="markers_node" name="markers_node"
+        namespace="$(var namespace)" output="screen" if="$(var markers)">
+    <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
+    <param name="num_robots" type="int" value="$(var num_robots)"/>
+    <param name="transport" type="str" value="$(var transport)"/>
+    <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
+  </node>
+
+  <!-- The plant ends the launch when it exits: its run is over, or it failed to start
+       (its error is the launch's last word). The recorder finishes its bag first. -->
+  <node pkg="$(var plant_package)" exec="$(var plant)" name="$(var plant)"
+        namespace="$(var namespace)" output="screen" on_exit="shutdown">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
     <param name="transport" type="str" value="$(var transport)"/>

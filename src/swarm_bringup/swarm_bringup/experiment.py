@@ -16,8 +16,9 @@
 
 Each run is the real graph (the plant, controller_node, metrics_node on one executor, see
 :mod:`swarm_bringup.lockstep`), so a study here is what a user would get by running the
-nodes by hand, only faster. The plant is simulator_node, or robotarium_plant (the
-Robotarium's simulator rps, optionally with one of its barrier certificates). Runs go to
+nodes by hand, only faster. The plant is any installed one (entry points
+``swarm_clf.plants``): simulator_node, robotarium_plant (the Robotarium's simulator rps,
+optionally with one of its barrier certificates) or another package's. Runs go to
 ``<bag_dir>/<name>/run_<k>/``; run k uses seed ``seed + k`` and every bag records its
 seed and parameters. Worker processes run in parallel, each on a ROS domain that no
 other process on the machine uses (held by the worker for its lifetime, see
@@ -37,10 +38,12 @@ import sys
 import time
 from typing import Sequence
 
+from swarm_bringup.cli_types import arena
+from swarm_bringup.graph import GraphConfig, node_parameters
 from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.strategies import STRATEGIES
 from swarm_ros.domains import hold_process_domain
-from swarm_ros.wiring import BARRIER_CERTIFICATES, GraphConfig, node_parameters, PLANTS
+from swarm_ros.plant_registry import find_plant, plants
 
 _WORKER_DOMAIN: list[int] = []
 
@@ -48,10 +51,11 @@ _WORKER_DOMAIN: list[int] = []
 def _init_worker() -> None:
     # A domain of the worker's own, never the parent's (inherited in ROS_DOMAIN_ID).
     lease = hold_process_domain(keep_caller=False)
-    _WORKER_DOMAIN.append(lease.domain_id)
+    if lease is not None:  # always, without keep_caller
+        _WORKER_DOMAIN.append(lease.domain_id)
 
 
-def _one_run(config: GraphConfig) -> tuple[str, int, float, dict]:
+def _one_run(config: GraphConfig) -> tuple[str | None, int, float, dict]:
     from swarm_bringup.lockstep import run_graph
     result = run_graph(config, domain_id=_WORKER_DOMAIN[0] if _WORKER_DOMAIN else None,
                        log_level='warn')
@@ -73,8 +77,9 @@ def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', shield: bo
     """Run `runs` lockstep runs through the graph; return their bag paths in run order.
 
     Each worker process holds a ROS domain that no other process uses while it lives.
-    `plant` is one of `swarm_ros.wiring.PLANTS`; `barrier_certificate` (robotarium_plant
-    only) one of `BARRIER_CERTIFICATES`.
+    `plant` is an installed plant (`swarm_ros.plant_registry.plants`);
+    `barrier_certificate` is for a plant that has them (robotarium_plant: one of
+    swarm_robotarium.specs.BARRIER_CERTIFICATES), 'none' with any.
 
     Raises:
         SwarmClfError: a bad option (names it), or an existing experiment folder without
@@ -88,9 +93,6 @@ def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', shield: bo
         raise SwarmClfError('strategy', strategy, 'one of ' + ', '.join(STRATEGIES))
     if workers < 1:
         raise SwarmClfError('workers', workers, '1 <= workers')
-    if barrier_certificate not in BARRIER_CERTIFICATES:
-        raise SwarmClfError('barrier_certificate', barrier_certificate,
-                            'one of ' + ', '.join(BARRIER_CERTIFICATES))
     folder = Path(bag_dir) / name
     node_parameters(GraphConfig(plant=plant, barrier_certificate=barrier_certificate,
                                 arena=arena))  # A bad plant or combination fails here.
@@ -119,6 +121,8 @@ def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', shield: bo
         futures = {pool.submit(_one_run, job): k for k, job in enumerate(jobs)}
         for future in as_completed(futures):
             path, _steps, _wall, final = future.result()
+            if path is None:  # pragma: no cover - every job records to folder
+                raise RuntimeError(f'run {futures[future]}: no bag recorded')
             paths[futures[future]] = path
             if bar is not None:
                 bar.update(1)
@@ -127,16 +131,6 @@ def run_experiment(*, name: str, runs: int, strategy: str = 'clf_ca', shield: bo
     if bar is not None:
         bar.close()
     return [paths[k] for k in range(runs)]
-
-
-def _arena(text: str) -> tuple[float, float]:
-    try:
-        width, height = (float(v) for v in text.lower().split('x'))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f'arena {text!r}: use WIDTHxHEIGHT in m, e.g. 3.2x2.0')
-    if not (width > 0 and height > 0):
-        raise argparse.ArgumentTypeError(f'arena {text!r}: width and height must be > 0')
-    return width, height
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -157,19 +151,21 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--duration', type=float, default=40.0,
                         help='simulated seconds per run (40, as in the paper)')
     parser.add_argument('--seed', type=int, default=0, help='seed of run 0; run k: seed + k')
-    parser.add_argument('--arena', type=_arena, default=(3.2, 2.0), metavar='WxH',
+    parser.add_argument('--arena', type=arena, default=(3.2, 2.0), metavar='WxH',
                         help='initial positions uniform in this rectangle [m] (3.2x2.0, '
                              'the Robotarium arena)')
     parser.add_argument('--integrator', choices=('exact', 'euler'), default=None,
-                        help='integration of one period T (exact; euler with '
-                             'robotarium_plant, as rps integrates)')
-    parser.add_argument('--plant', choices=PLANTS, default='simulator_node',
-                        help='the plant: simulator_node (the core dynamics) or '
-                             "robotarium_plant (the Robotarium's simulator rps; initial "
-                             'poses in its arena) (simulator_node)')
-    parser.add_argument('--barrier', choices=BARRIER_CERTIFICATES, default='none',
-                        help="robotarium_plant: rps's barrier certificate, safety radius "
-                             '0.12 m (none)')
+                        help="integration of one period T (the plant's: exact; euler "
+                             'with robotarium_plant, as rps integrates)')
+    found = plants()
+    parser.add_argument('--plant', choices=list(found), default='simulator_node',
+                        help='the plant, one of the installed ones: '
+                             + '; '.join(f'{name}: {plant.description}'
+                                         for name, plant in found.items())
+                             + ' (simulator_node)')
+    parser.add_argument('--barrier', default='none',
+                        help="a plant's barrier certificate, for one that has them "
+                             "(robotarium_plant: rps's, safety radius 0.12 m) (none)")
     parser.add_argument('--bag-dir', default='bags', help='folder of experiments (bags)')
     parser.add_argument('--workers', type=int, default=os.cpu_count() or 1,
                         help='parallel worker processes, each on a ROS domain that no '
@@ -186,8 +182,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     start = time.perf_counter()
     try:
-        integrator = args.integrator or (
-            'euler' if args.plant == 'robotarium_plant' else 'exact')
+        integrator = args.integrator or find_plant(args.plant).integrator
         params = SwarmParams(integrator=integrator)
         run_experiment(name=args.name, runs=args.runs, strategy=args.strategy,
                        shield=args.shield == 'on', num_robots=args.num_robots,

@@ -17,8 +17,9 @@
 This is the node graph itself (the plant, controller_node and metrics_node, talking over
 DDS topics in a context of their own), not a re-implementation: the experiment runner
 and the in-process tests use it to go as fast as the CPU allows. The plant is
-`GraphConfig.plant`: simulator_node, or robotarium_plant (rps, package swarm_robotarium,
-imported only when asked for).
+`GraphConfig.plant`, any installed plant (entry points ``swarm_clf.plants``, see
+`swarm_ros.plant_registry`): simulator_node, robotarium_plant (rps, imported only when
+asked for) or one of another package.
 """
 
 from __future__ import annotations
@@ -30,13 +31,15 @@ from typing import Callable
 
 import rclpy
 from rclpy.context import Context
+from rclpy.node import Node
 from rclpy.parameter import Parameter
+from swarm_bringup.graph import GraphConfig, node_parameters, run_timeout
 from swarm_clf_controller.controller_node import ControllerNode
-from swarm_kinematic_sim.simulator_node import SimulatorNode
+from swarm_interfaces.msg import SwarmMetrics
 from swarm_recorder.metrics_node import MetricsNode
 from swarm_ros.executors import make_executor
 from swarm_ros.plant import PlantNode
-from swarm_ros.wiring import GraphConfig, node_parameters, run_timeout
+from swarm_ros.plant_registry import find_plant
 
 
 @dataclass(frozen=True)
@@ -57,27 +60,27 @@ class GraphRun:
     bag_path: str | None
     steps: int
     wall_time: float
-    final_metrics: object | None
+    final_metrics: SwarmMetrics | None
     decisions: int
     plant_info: dict
 
 
-def plant_class(plant: str) -> type[PlantNode]:
-    """Return the node class of a plant of `swarm_ros.wiring.PLANTS`.
+def plant_class(plant: str) -> Callable[..., PlantNode]:
+    """Return the node class of the installed plant `plant` (its entry point's record).
 
     Raises:
-        KeyError: Not a plant.
+        swarm_core.params.SwarmClfError: No plant of that name is installed.
+        TypeError: Its class is not a `swarm_ros.plant.PlantNode`.
 
     """
-    if plant == 'simulator_node':
-        return SimulatorNode
-    if plant == 'robotarium_plant':
-        from swarm_robotarium.plant_node import RobotariumPlantNode
-        return RobotariumPlantNode
-    raise KeyError(f'no plant {plant!r}')
+    cls = find_plant(plant).load_class()
+    if not (isinstance(cls, type) and issubclass(cls, PlantNode)):
+        raise TypeError(f'plant {plant}: {cls!r} is not a swarm_ros.plant.PlantNode')
+    return cls
 
 
-def run_graph(config: GraphConfig, *, progress: Callable[[int, int], None] | None = None,
+def run_graph(config: GraphConfig, *,
+              progress: Callable[[int, int | None], None] | None = None,
               wall_timeout: float | None = None, domain_id: int | None = None,
               log_level: str = 'info') -> GraphRun:
     """Run the plant, controller and metrics nodes in lockstep for `config.duration`.
@@ -85,7 +88,8 @@ def run_graph(config: GraphConfig, *, progress: Callable[[int, int], None] | Non
     Args:
         config: The run; its lockstep timing is forced and, in one process where
             discovery is immediate, no start delay is needed.
-        progress: Called as progress(step, total_steps) once per step.
+        progress: Called as progress(step, total_steps) once per step (total_steps
+            None: the run has no planned end).
         wall_timeout: Give up (RuntimeError, naming what each node waits for) after this
             many wall seconds (default: scaled with the run, `run_timeout`).
         domain_id: ROS domain of this run (default: ROS_DOMAIN_ID); parallel runs on one
@@ -109,7 +113,7 @@ def run_graph(config: GraphConfig, *, progress: Callable[[int, int], None] | Non
     context = Context()
     rclpy.init(context=context, domain_id=domain_id,
                args=['--ros-args', '--log-level', log_level])
-    nodes = []
+    nodes: list[Node] = []
     start = time.perf_counter()
     try:
         metrics = MetricsNode(context=context, namespace=config.namespace,

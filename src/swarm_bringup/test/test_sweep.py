@@ -21,9 +21,12 @@ import json
 
 import numpy as np
 import pytest
-from swarm_analysis.analysis import RunSummary, summarize, SUMMARY_SCHEMA
+from swarm_analysis.summary import RunSummary, summarize, SUMMARY_SCHEMA
 from swarm_bringup import sweep
-from swarm_bringup.sweep import build_cells, Cell, Grid, run_sweep
+from swarm_bringup.sweep_grid import build_cells, Cell, Grid
+from swarm_bringup.sweep_outputs import SWEEP_SCHEMA
+from swarm_bringup.sweep_runners import run_cell
+from swarm_bringup.sweep_schedule import run_sweep
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses_batch
 from swarm_core.links import LinkConfig
@@ -78,7 +81,7 @@ def test_bad_grids_are_refused_with_a_name(changes, name):
 
 def test_a_cell_summary_is_in_the_analysis_schema_and_matches_the_rollout():
     cell = Cell(strategy='clf_ca', pose_delay=1, bit_loss=0.1, runs=3, duration=3.0, seed=4)
-    doc = sweep.run_cell(cell)
+    doc = run_cell(cell)
     assert doc['schema'] == SUMMARY_SCHEMA and doc['errors'] == []
     runs = [RunSummary(**{**r, 'warnings': tuple(r['warnings']),
                           'time_to_kappa1': r['time_to_kappa1'] or float('nan')})
@@ -150,7 +153,7 @@ def test_command_line_writes_cells_table_and_plots(tmp_path, capsys):
                  'collisions_vs_delay'):
         assert (out / f'{name}.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     doc = json.loads((out / 'sweep.json').read_text())
-    assert doc['schema'] == sweep.SWEEP_SCHEMA and len(doc['cells']) == 5 + 2
+    assert doc['schema'] == SWEEP_SCHEMA and len(doc['cells']) == 5 + 2
     assert sweep.main(['--strategies', 'bogus', '--out', str(out)]) == 2
     assert 'strategy' in capsys.readouterr().err
 
@@ -158,8 +161,8 @@ def test_command_line_writes_cells_table_and_plots(tmp_path, capsys):
 def test_the_graph_runner_equals_the_core_runner_where_links_matter():
     common = {'strategy': 'clf_ca', 'pose_delay': 1, 'bit_loss': 0.1, 'runs': 2,
               'duration': 2.0, 'seed': 4}
-    core = sweep.run_cell(Cell(**common))
-    graph = sweep.run_cell(Cell(**common, runner='graph'))
+    core = run_cell(Cell(**common))
+    graph = run_cell(Cell(**common, runner='graph'))
     assert graph['errors'] == [] and len(graph['runs']) == 2
     for a, b in zip(core['runs'], graph['runs']):
         assert b['complete'] and b['seed'] == a['seed'] and b['steps'] == a['steps']

@@ -50,105 +50,48 @@ import time
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
-from swarm_core.clocked import clocked_poses, LatestPoses, SentBits
+from swarm_clf_controller.control import (Backlog, control_config, link_config,
+                                          stale_obstacles, too_close_warning)
+from swarm_clf_controller.specs import node_specs
+from swarm_core.clocked import clocked_poses, SentBits
 from swarm_core.geometry import poses_from_fields
-from swarm_core.links import LinkConfig, Links
-from swarm_core.params import SwarmClfError, SwarmParams, validate_target
-from swarm_core.pose_sets import CONFIRM_FRAMES, Offer, PoseCollector, PoseSet
-from swarm_core.shield import Bounds, validate_bounds
-from swarm_core.strategies import decide, SHIELDED
+from swarm_core.links import Links
+from swarm_core.params import SwarmClfError
+from swarm_core.pose_sets import CONFIRM_FRAMES, Offer, PoseSet
+from swarm_core.strategies import decide, shield_applies
 from swarm_interfaces.msg import SwitchingString
 from swarm_ros import topics
-from swarm_ros.batched import pose_array_rows
 from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.messages import ns_from_time, time_from_ns
+from swarm_ros.node_base import SwarmNode
 from swarm_ros.node_main import run_node
+from swarm_ros.pose_intake import PoseIntake
 from swarm_ros.qos import DATA_QOS
-from swarm_ros.ros_params import declare, install_guard
 from swarm_ros.transport import ModeOutput, pose_subscription, subscribe_poses, take_queued
-from swarm_ros.wiring import node_specs, robot_params
 
 NODE_NAME = 'controller_node'
-
-#: Wall time within which a second episode of dropping old pose sets is not logged [s].
-BEHIND_LOG_PERIOD = 5.0
-
-
-def control_config(values: dict) -> tuple[SwarmParams, str, np.ndarray | None,
-                                          Bounds | None]:
-    """Validate a full set of parameter values; return (model, strategy, target, bounds).
-
-    The target is None unless the strategy is clf_track; the bounds are None when the
-    parameter is empty.
-
-    Raises:
-        SwarmClfError: A value, or a combination of values, is not allowed.
-
-    """
-    target = None
-    if values['strategy'] == 'clf_track':
-        target = validate_target((values['target_x'], values['target_y']))
-    bounds = None
-    if len(values['bounds']):
-        if len(values['bounds']) != 4:
-            raise SwarmClfError('bounds', list(values['bounds']),
-                                '[xmin, xmax, ymin, ymax] in m, or empty')
-        bounds = validate_bounds((*values['bounds'], values['bounds_margin']))
-    return robot_params(values), values['strategy'], target, bounds
 
 
 class _NotReady(Exception):
     """The links have not yet delivered every robot's pose: no decision."""
 
 
-def link_config(values: dict) -> LinkConfig | None:
-    """Return the imperfect links of the controller's parameters, or None if ideal.
-
-    Raises:
-        SwarmClfError: A link parameter out of range, or links with decide_on clock.
-
-    """
-    config = LinkConfig(
-        pose_delay=values['pose_delay'], bit_delay=values['bit_delay'],
-        pose_loss=values['pose_loss'], bit_loss=values['bit_loss'],
-        pose_noise=values['pose_noise'], heading_noise=values['heading_noise'],
-        compensate=values['compensate'], seed=values['link_seed'])
-    if config.ideal:
-        return None
-    if values['decide_on'] == 'clock':
-        raise SwarmClfError('imperfect links (pose_delay, bit_delay, pose_loss, bit_loss, '
-                            'pose_noise, heading_noise, compensate) count samples: they need '
-                            'decide_on stamps, not clock')
-    return config
-
-
-class ControllerNode(Node):
+class ControllerNode(SwarmNode):
     """Central controller; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        self._specs = node_specs(NODE_NAME)
-        self._values = declare(self, self._specs)
-        self._apply(self._values)
-        install_guard(self, self._specs, self._values, self._apply)
-        n = self._values['num_robots']
-        self.num_robots = n
-        prefix = topics.check_prefix(self._values['robot_prefix'])
-        self.prefix = prefix
-        self.collector = PoseCollector(
-            n, self._values['pose_timeout'],
-            max_ahead_ns=int(round(self._values['max_stamp_jump'] * 1e9)))
+        self.take_parameters(node_specs(NODE_NAME))
+        n, prefix = self.num_robots, self.prefix
         self._duplicates = 0
         transport = self._values['transport']
-        msg_class, qos, self._decode = pose_subscription(self._values)
+        msg_class, qos, decode = pose_subscription(self._values)
+        #: Poses in: decoded, the malformed rejected with a warning, offered to the join.
+        self.poses_in = PoseIntake(self, self._values, decode, name_bad_robots=True)
+        self.collector = self.poses_in.collector
         #: decide_on clock: every T on each robot's latest pose (swarm_core.clocked).
-        self.clocked = self._values['decide_on'] == 'clock'
-        # A pose stamped further ahead of this node's clock than a pose may be old is from
-        # a clock that disagrees: refused, so it never holds its robot's slot as fresh.
-        self.latest = LatestPoses(
-            n, max_ahead_ns=min(self.collector.max_ahead_ns,
-                                int(round(self._values['max_pose_age'] * 1e9))))
+        self.clocked = self.poses_in.clocked
+        self.latest = self.poses_in.latest
         #: Imperfect links (delay, loss, noise per direction), or None (swarm_core.links).
         self._link_config = link_config(self._values)
         self.links = (None if self._link_config is None else
@@ -169,10 +112,7 @@ class ControllerNode(Node):
         self._held_decision: SwitchingString | None = None
         #: Pose sets dropped as old or superseded in a backlog, in all and since behind.
         self.dropped = 0
-        self._behind: dict | None = None
-        self._behind_logged = -BEHIND_LOG_PERIOD
-        #: Episodes of dropping not reported, and the sets they dropped.
-        self._quiet_behind = [0, 0]
+        self._backlog = Backlog()
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         if self.clocked:
             # The poses' time: ROS time (wall time, or /clock with use_sim_time).
@@ -196,7 +136,6 @@ class ControllerNode(Node):
         self._last_message: SwitchingString | None = None
         self._compute_times: list[float] = []
         self.decisions = 0
-        self.rejected = 0
         #: Runs begun after the first (poses went back in time together).
         self.runs = 0
         self.get_logger().info(
@@ -228,38 +167,15 @@ class ControllerNode(Node):
 
     def _warn_if_too_close(self, strategy: str, shield: bool) -> None:
         """Say, on a change of law, which pair is below d_min and what keeps it apart."""
-        known = ~np.isnan(self._last_xy[:, 0])
-        if known.sum() < 2:
-            return
-        xy = self._last_xy[known]
-        d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-        d[np.diag_indices_from(d)] = np.inf
-        if d.min() >= self.params.d_min:
-            return
-        i, j = np.unravel_index(np.argmin(d), d.shape)
-        robots = np.flatnonzero(known)[[i, j]].tolist()
-        if strategy in SHIELDED and shield:
-            guard = ('the collision shield moves neither closer, though the law attracts '
-                     'below d_min: they stay where they are until another robot moves')
-        elif strategy == 'sa':
-            guard = 'sa only keeps bodies from overlapping (2 r); they may come closer'
-        else:
-            guard = 'no shield is active: below d_min the law attracts, they may collide'
-        self.get_logger().warn(
-            f'strategy {strategy} (shield {"on" if shield else "off"}) starts with robots '
-            f'{robots[0]} and {robots[1]} {d.min():.4g} m apart, below d_min = '
-            f'{self.params.d_min:.4g} m: {guard}')
+        message = too_close_warning(self._last_xy, self.params, strategy, shield)
+        if message is not None:
+            self.get_logger().warn(message)
 
     def _on_pose(self, index: int, data: bytes) -> None:
         """Take robot `index`'s serialized pose (rejected with a warning if malformed)."""
-        try:
-            stamp_ns, row = self._decode(data)
-        except ValueError as exc:
-            self.rejected += 1
-            self.get_logger().warn(f'rejected pose of robot {index}: {exc}',
-                                   throttle_duration_sec=2.0)
-            return
-        self._offer(index, stamp_ns, row)
+        decoded = self.poses_in.pose(index, data)
+        if decoded is not None:
+            self._offer(index, *decoded)
 
     def _on_pose_frame(self, data: bytes) -> None:
         """Take a serialized PoseArray and every frame queued behind it; decide on the newest.
@@ -276,25 +192,18 @@ class ControllerNode(Node):
     def _take_frame(self, data: bytes) -> list[PoseSet]:
         """Join one serialized PoseArray's valid poses; return the sets it closed."""
         self.health.idle(False)
-        try:
-            stamp_ns, rows, robots = pose_array_rows(data, self.num_robots)
-        except ValueError as exc:
-            self.rejected += 1
-            self.get_logger().warn(f'rejected a pose frame: {exc}', throttle_duration_sec=2.0)
+        decoded = self.poses_in.frame(data)
+        if decoded is None:
             return []
-        if robots.size < self.num_robots:
-            bad = sorted(set(range(self.num_robots)) - set(robots.tolist()))
-            self.rejected += len(bad)
-            self.get_logger().warn(
-                f'rejected the poses of robots {bad[:10]} in the frame stamped {stamp_ns} ns: '
-                'a non-finite field or a non-unit quaternion', throttle_duration_sec=2.0)
+        stamp_ns, rows, robots = decoded
         if self.clocked:
             for index, row in zip(robots.tolist(), rows):
                 self._offer(index, stamp_ns, row)
             return []
         reference = self.collector.reference
-        fates, closed = self.collector.offer_frame(robots, stamp_ns, rows, time.monotonic())
-        if fates and fates[0] in (Offer.HELD, Offer.FUTURE, Offer.BACKWARDS) \
+        fates, closed = self.poses_in.offer_frame(robots, stamp_ns, rows)
+        if reference is not None and fates \
+                and fates[0] in (Offer.HELD, Offer.FUTURE, Offer.BACKWARDS) \
                 and len(set(fates)) == 1:
             self.rejected += len(fates)
             self.get_logger().warn(
@@ -312,7 +221,7 @@ class ControllerNode(Node):
         self.health.idle(False)
         if self.clocked:
             now_ns = self.get_clock().now().nanoseconds
-            fate = self.latest.offer(index, stamp_ns, poses_from_fields(row[None])[0], now_ns)
+            fate, _ = self.poses_in.offer(index, stamp_ns, row, now_ns)
             if fate in (Offer.BACKWARDS, Offer.FUTURE):
                 self.rejected += 1
                 self.get_logger().warn(
@@ -332,7 +241,7 @@ class ControllerNode(Node):
     def _join(self, index: int, stamp_ns: int, row: np.ndarray) -> list[PoseSet]:
         """Offer one robot's pose to the join, act on its fate; return the sets closed."""
         reference = self.collector.reference
-        fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
+        fate, closed = self.poses_in.offer(index, stamp_ns, row)
         self._fate(index, stamp_ns, fate, reference)
         return closed
 
@@ -346,12 +255,9 @@ class ControllerNode(Node):
         queued = []
         for index, sub in enumerate(self._robot_subs):
             for data in take_queued(sub):
-                try:
-                    queued.append((*self._decode(data), index))
-                except ValueError as exc:
-                    self.rejected += 1
-                    self.get_logger().warn(f'rejected pose of robot {index}: {exc}',
-                                           throttle_duration_sec=2.0)
+                decoded = self.poses_in.pose(index, data)
+                if decoded is not None:
+                    queued.append((*decoded, index))
         closed = []
         for stamp_ns, row, index in sorted(queued, key=lambda q: (q[0], q[2])):
             closed += self._join(index, stamp_ns, row)
@@ -423,25 +329,12 @@ class ControllerNode(Node):
         return None
 
     def _drop(self, pose_set: PoseSet, why: str, age: float | None = None) -> None:
-        """Drop a pose set of a backlog: say so once, when the node starts dropping.
-
-        A new episode within BEHIND_LOG_PERIOD of the last one reported is counted, not
-        logged: the next report includes it.
-        """
+        """Drop a pose set of a backlog: say so once, when the node starts dropping."""
         self.health.drop()
         self.dropped += 1
-        if self._behind is None:
-            now = time.monotonic()
-            report = now - self._behind_logged >= BEHIND_LOG_PERIOD
-            self._behind = {'since': now, 'dropped': 0, 'oldest': 0.0, 'report': report}
-            if report:
-                self._behind_logged = now
-                self.get_logger().warn(
-                    f'behind: dropping the pose set stamped {pose_set.stamp_ns} ns ({why}); '
-                    'old pose sets are dropped, not decided on, until the node has caught up')
-        self._behind['dropped'] += 1
-        if age is not None:
-            self._behind['oldest'] = max(self._behind['oldest'], age)
+        message = self._backlog.drop(pose_set.stamp_ns, why, age, time.monotonic())
+        if message is not None:
+            self.get_logger().warn(message)
 
     def _decide_if_fresh(self, pose_set: PoseSet) -> None:
         """Decide on a pose set unless it is too old (see `_is_old`); say when caught up."""
@@ -450,21 +343,11 @@ class ControllerNode(Node):
             self._drop(pose_set, f'{age:.3f} s old at decision time, more than max_pose_age = '
                        f'{self._values["max_pose_age"]} s', age)
             return
-        if self._behind is not None and pose_set.present.size >= 2:
-            behind, self._behind = self._behind, None
-            if not behind['report']:
-                self._quiet_behind[0] += 1
-                self._quiet_behind[1] += behind['dropped']
-            else:
-                oldest = (f', the oldest {behind["oldest"]:.3f} s old' if behind['oldest']
-                          else '')
-                quiet = (f'; before it, {self._quiet_behind[0]} shorter episodes dropped '
-                         f'{self._quiet_behind[1]}' if self._quiet_behind[0] else '')
-                self._quiet_behind = [0, 0]
-                self.get_logger().info(
-                    f'caught up: dropped {behind["dropped"]} pose sets{oldest}, over '
-                    f'{time.monotonic() - behind["since"]:.3f} s; deciding again from the set '
-                    f'stamped {pose_set.stamp_ns} ns ({self.dropped} dropped in all{quiet})')
+        if pose_set.present.size >= 2:
+            message = self._backlog.caught_up(pose_set.stamp_ns, time.monotonic(),
+                                              self.dropped)
+            if message is not None:
+                self.get_logger().info(message)
         self._decide(pose_set, recheck=True)
 
     def _poll(self) -> None:
@@ -519,7 +402,8 @@ class ControllerNode(Node):
             poses = decided if decided is not None else poses_from_fields(pose_set.rows)
             self._last_xy[pose_set.present] = poses[:, :2]
             self._last_stamp[pose_set.present] = pose_set.stamp_ns
-            present, ready = pose_set.present, True
+            present = pose_set.present
+            ready: np.ndarray | bool = True
             obstacles, margins = self._stale_obstacles(pose_set)
             if self.links is not None:
                 # The link's view of every robot (a missing robot: its last view).
@@ -527,14 +411,14 @@ class ControllerNode(Node):
                 full[present] = poses
                 poses, ready = self.links.poses_for_decision(full)
                 present, obstacles, margins = np.arange(n), None, None
-            shielded = self._values['shield'] and self.strategy in SHIELDED
+            shield = self._values['shield']
             try:
                 if not ready:
                     raise _NotReady()
                 result = decide(self.strategy, poses, self.params, target=self.target,
-                                shield=None if self._values['shield'] else False,
-                                obstacles=obstacles, margins=margins,
-                                bounds=self.bounds if shielded else None,
+                                shield=shield, obstacles=obstacles, margins=margins,
+                                bounds=(self.bounds if shield_applies(self.strategy, shield)
+                                        else None),
                                 kernel=self._values['kernel'])
             except _NotReady:
                 pass  # links: not every robot's pose has arrived yet, all mode 0
@@ -579,21 +463,10 @@ class ControllerNode(Node):
         return msg
 
     def _stale_obstacles(self, pose_set) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """Return the last positions of the stale robots and how far they may be from them.
-
-        A robot that stopped reporting may have moved at most |v_t1| per second since its
-        last pose, and may move during the coming period too; after
-        stale_obstacle_timeout (in the poses' time) it is dropped.
-        """
-        stale = pose_set.stale[~np.isnan(self._last_xy[pose_set.stale, 0])]
-        if stale.size == 0:
-            return None, None
-        age = (pose_set.stamp_ns - self._last_stamp[stale]) * 1e-9
-        keep = age <= self._values['stale_obstacle_timeout']
-        if not keep.any():
-            return None, None
-        reach = abs(self.params.v_t1) * (age[keep] + self.params.T)
-        return self._last_xy[stale[keep]], reach
+        """Return the stale robots' last positions and margins (`control.stale_obstacles`)."""
+        return stale_obstacles(pose_set.stale, pose_set.stamp_ns, self._last_xy,
+                               self._last_stamp, self._values['stale_obstacle_timeout'],
+                               self.params)
 
     def _publish(self, msg: SwitchingString) -> None:
         if not self._readers_ready and not self._stamps_in_clock:
@@ -650,6 +523,15 @@ class ControllerNode(Node):
                 self.get_logger().warn(
                     f'ignoring {name}: robot {index} is unknown (num_robots = '
                     f'{self.num_robots})')
+
+    @property
+    def rejected(self) -> int:
+        """Poses rejected so far: malformed, or refused by the join for their stamps."""
+        return self.poses_in.rejected
+
+    @rejected.setter
+    def rejected(self, count: int) -> None:
+        self.poses_in.rejected = count
 
     @property
     def unknown_robot_topics(self) -> set[str]:

@@ -27,7 +27,8 @@ no node. Every array is
   ns ``close_pairs``, id 0: one LINE_LIST, red, of the pairs closer than 2 r (bodies
   overlapping). Together they are the kappa graph (`style.link_pairs`, the adjacency of
   eq. 26). An empty list is left out;
-- ns ``target``, id 0: the clf_track target (SPHERE of diameter r), when given;
+- ns ``target``, id 0: the target of a strategy that needs one, e.g. clf_track (SPHERE
+  of diameter r), when given;
 - ns ``status``, id 0: a TEXT_VIEW_FACING above the swarm with t, kappa, delta~ and eta.
 
 Ids and namespaces are the same in every array, so a viewer updates the markers in place.
@@ -81,7 +82,8 @@ def _check_poses(poses: object) -> np.ndarray:
 
 
 def build_markers(poses: np.ndarray, modes: np.ndarray | None, params: SwarmParams, *,
-                  ids: Sequence[int] | None = None, target: Sequence[float] | None = None,
+                  ids: Sequence[int] | np.ndarray | None = None,
+                  target: Sequence[float] | np.ndarray | None = None,
                   t: float | None = None, kappa: float | None = None,
                   delta_tilde: float | None = None, eta: float | None = None,
                   frame_id: str = 'world', stamp_ns: int = 0) -> MarkerArray:
@@ -92,7 +94,7 @@ def build_markers(poses: np.ndarray, modes: np.ndarray | None, params: SwarmPara
         modes: (N,) bool, True = mode 1; None when not known (grey discs).
         params: The robot model (r).
         ids: The robots' indices (N,), the ids of their markers; default 0..N-1.
-        target: The clf_track target [x, y] in m, or None.
+        target: The target [x, y] in m (of a strategy that needs one), or None.
         t: Time shown, s (e.g. since the run's start); None: '-'.
         kappa: kappa shown; None: '-'.
         delta_tilde: delta~ shown; None: '-'.
@@ -112,9 +114,9 @@ def build_markers(poses: np.ndarray, modes: np.ndarray | None, params: SwarmPara
     n = poses.shape[0]
     if modes is not None:
         modes = validate_modes(modes, (n,))
-    ids = np.arange(n) if ids is None else np.asarray(ids)
-    if ids.shape != (n,) or ids.dtype.kind not in 'iu':
-        raise SwarmClfError('ids shape', ids.shape, f'({n},) integers')
+    marker_ids = np.arange(n) if ids is None else np.asarray(ids)
+    if marker_ids.shape != (n,) or marker_ids.dtype.kind not in 'iu':
+        raise SwarmClfError('ids shape', marker_ids.shape, f'({n},) integers')
     if target is not None:
         target = validate_target(target)
     r = float(params.r)
@@ -141,7 +143,7 @@ def build_markers(poses: np.ndarray, modes: np.ndarray | None, params: SwarmPara
         colors = [by_mode[int(m)] for m in modes]
     qx, qy, qz, qw = yaw_to_quaternion(poses[:, 2])
     for k in range(n):
-        disc = marker('robots', ids[k], Marker.CYLINDER)
+        disc = marker('robots', marker_ids[k], Marker.CYLINDER)
         disc.pose.position.x, disc.pose.position.y = float(poses[k, 0]), float(poses[k, 1])
         disc.pose.position.z = 0.5 * height
         disc.scale.x = disc.scale.y = 2.0 * r
@@ -149,7 +151,7 @@ def build_markers(poses: np.ndarray, modes: np.ndarray | None, params: SwarmPara
         disc.color = colors[k]
         out.append(disc)
     for k in range(n):
-        arrow = marker('headings', ids[k], Marker.ARROW)
+        arrow = marker('headings', marker_ids[k], Marker.ARROW)
         arrow.pose.position.x, arrow.pose.position.y = float(poses[k, 0]), float(poses[k, 1])
         arrow.pose.position.z = height
         arrow.pose.orientation.z, arrow.pose.orientation.w = float(qz[k]), float(qw[k])

@@ -20,9 +20,10 @@ seconds of the poses' time, a visualization_msgs/MarkerArray
 (`swarm_clf_controller.markers.build_markers`): each robot as a disc of radius r
 coloured by the mode the controller chose at that stamp (``/swarm/switching_string``),
 its heading, the links of the kappa graph (pairs closer than 4 r; those below 2 r in
-red), the clf_track target, and a text with t, kappa, delta~ and eta of that stamp
-(``/swarm/metrics``). A set waits for the decision and the metrics of its stamp at most
-``pose_timeout``; then it is shown with the newest ones before it.
+red), the target of a strategy that needs one (clf_track), and a text with t, kappa,
+delta~ and eta of that stamp (``/swarm/metrics``). A set waits for the decision and the
+metrics of its stamp at most ``pose_timeout``; then it is shown with the newest ones
+before it.
 
 Its health is on ``/diagnostics`` (`swarm_ros.diagnostics`, task ``markers``): the rate
 of arrays, and their latency from the set being complete to the array going out, late
@@ -42,22 +43,23 @@ import time
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
 from swarm_clf_controller.markers import build_markers
+from swarm_clf_controller.specs import node_specs
 from swarm_core.geometry import poses_from_fields
 from swarm_core.params import SwarmClfError, validate_target
-from swarm_core.pose_sets import Offer, PoseCollector, PoseSet
+from swarm_core.pose_sets import Offer, PoseSet
+from swarm_core.strategies import needs_target
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 from swarm_ros import topics
-from swarm_ros.batched import pose_array_rows
 from swarm_ros.cdr import pose_row
 from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.messages import ns_from_time
+from swarm_ros.node_base import SwarmNode
 from swarm_ros.node_main import run_node
+from swarm_ros.pose_intake import PoseIntake
 from swarm_ros.qos import DATA_QOS
-from swarm_ros.ros_params import declare, install_guard
 from swarm_ros.transport import subscribe_poses
-from swarm_ros.wiring import node_specs, robot_params
+from swarm_ros.wiring import robot_params
 from visualization_msgs.msg import MarkerArray
 
 NODE_NAME = 'markers_node'
@@ -66,21 +68,17 @@ NODE_NAME = 'markers_node'
 MAX_PENDING = 256
 
 
-class MarkersNode(Node):
+class MarkersNode(SwarmNode):
     """Markers of the swarm; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        self._specs = node_specs(NODE_NAME)
-        self._values = declare(self, self._specs)
-        self._apply(self._values)
-        install_guard(self, self._specs, self._values, self._apply)
-        v = self._values
-        n = self.num_robots = v['num_robots']
-        prefix = topics.check_prefix(v['robot_prefix'])
+        v = self.take_parameters(node_specs(NODE_NAME))
+        n, prefix = self.num_robots, self.prefix
         self.period_ns = max(1, int(round(1e9 / v['rate'])))
-        self.collector = PoseCollector(
-            n, v['pose_timeout'], max_ahead_ns=int(round(v['max_stamp_jump'] * 1e9)))
+        #: Poses in: an undecodable one dropped with a warning, the rest joined.
+        self.poses_in = PoseIntake(self, v, pose_row, verb='dropped', throttle_s=5.0)
+        self.collector = self.poses_in.collector
         self._reset()
         self.published = 0
         self.last_markers: MarkerArray | None = None
@@ -115,27 +113,22 @@ class MarkersNode(Node):
         self._metrics: dict[int, SwarmMetrics] = {}
 
     def _on_pose(self, index: int, data: bytes) -> None:
-        try:
-            stamp_ns, row = pose_row(data)
-        except ValueError as exc:
-            self.get_logger().warn(f'dropped pose of robot {index}: {exc}',
-                                   throttle_duration_sec=5.0)
-            return
-        self._offer(index, stamp_ns, row)
+        decoded = self.poses_in.pose(index, data)
+        if decoded is not None:
+            self._offer(index, *decoded)
 
     def _on_pose_frame(self, data: bytes) -> None:
-        try:
-            stamp_ns, rows, robots = pose_array_rows(data, self.num_robots)
-        except ValueError as exc:
-            self.get_logger().warn(f'dropped a pose frame: {exc}', throttle_duration_sec=5.0)
+        decoded = self.poses_in.frame(data)
+        if decoded is None:
             return
-        fates, closed = self.collector.offer_frame(robots, stamp_ns, rows, time.monotonic())
+        stamp_ns, rows, robots = decoded
+        fates, closed = self.poses_in.offer_frame(robots, stamp_ns, rows)
         if Offer.RESTART in fates:
             self._reset()
         self._take(closed)
 
     def _offer(self, index: int, stamp_ns: int, row: np.ndarray) -> None:
-        fate, closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
+        fate, closed = self.poses_in.offer(index, stamp_ns, row)
         if fate is Offer.RESTART:
             self._reset()
         self._take(closed)
@@ -203,6 +196,8 @@ class MarkersNode(Node):
         """Publish the markers of the waiting set and drop what is older than it."""
         pose_set, self._pending = self._pending, None
         self.health.idle(True)
+        if pose_set is None:  # pragma: no cover - called with a set waiting
+            return
         stamp = pose_set.stamp_ns
         string = self._newest(self._strings, stamp)
         metrics = self._newest(self._metrics, stamp)
@@ -215,12 +210,13 @@ class MarkersNode(Node):
         if metrics is not None:
             values = {'kappa': metrics.kappa, 'delta_tilde': metrics.delta_tilde,
                       'eta': metrics.eta}
-        track = string is not None and string.strategy == 'clf_track'
+        track = string is not None and needs_target(string.strategy)
         try:
             array = build_markers(
                 poses_from_fields(pose_set.rows), modes, self.params, ids=pose_set.present,
                 target=self.target if track else None,
-                t=(stamp - self.first_stamp_ns) * 1e-9, frame_id=self._values['frame_id'],
+                t=None if self.first_stamp_ns is None else (stamp - self.first_stamp_ns) * 1e-9,
+                frame_id=self._values['frame_id'],
                 stamp_ns=stamp, **values)
         except SwarmClfError as exc:
             self.get_logger().warn(f'no markers for stamp {stamp} ns: {exc}',

@@ -171,7 +171,8 @@ class SentBits:
         k = int(np.searchsorted(self.times_ns, int(t_ns), side='right'))
         if k == 0:
             return np.zeros(self.num_robots, dtype=bool)
-        return self.modes[k - 1].copy()
+        string: np.ndarray = self.modes[k - 1].copy()
+        return string
 
     def forget_before(self, t_ns: int) -> None:
         """Drop the strings no time from `t_ns` on needs (keeps the one in effect at t_ns)."""

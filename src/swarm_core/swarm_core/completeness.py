@@ -108,7 +108,7 @@ class StepTally:
         final = extent.final_step
         if not self.stamped:
             return []  # counted only: where the missing messages were is not known
-        if self.first_ns is None:
+        if self.first_ns is None or self.last_ns is None:
             return [] if final is None else [0, final]
         out: list[int] = []
         first = extent.step_of(self.first_ns)
@@ -164,7 +164,7 @@ def completeness(extent: RunExtent | None, tallies: dict[str, StepTally], *,
     """
     expected = None if extent is None else extent.expected_steps
     missed: dict[str, Any] = {}
-    if expected is not None:
+    if extent is not None and expected is not None:
         for topic, tally in sorted(tallies.items()):
             if tally.count < expected:
                 steps = step_ranges(tally.missed_steps(extent))

@@ -35,21 +35,13 @@ terms of pairs at exactly d_min). `row_sums` computes them in O(N^2) time in thr
    every pair, NumPy's pairwise summation, bit for bit), so g_i has NumPy's bits there.
 
 The switching string is therefore always the NumPy law's, bit for bit; g and V agree to
-rounding (a few eps of the terms' size) elsewhere.
-
-The collision shield's compiled parts live here too: `grid_pairs` (candidate pairs of a
-run by a cell grid), `swept_uncertain` (a rigorous lower bound of a pair's swept distance,
-so that only pairs it cannot clear need `shield.swept_min_distance`) and `demote_greedy`
-(the shield's greedy demotions on precomputed pair states, with a heap); the cell grid of
-`swarm_core.predictive_kernels` is `grid_pairs` as well.
+rounding (a few eps of the terms' size) elsewhere. The collision shield's compiled parts
+are in `swarm_core.shield_kernels`, the tree code's in `swarm_core.treecode`.
 
 Threads: below PARALLEL_MIN_PAIRS pair evaluations a call runs on the calling thread
 alone, above it on numba's threads (NUMBA_NUM_THREADS or ``numba.set_num_threads``); the
-GIL is released while compiled code runs. numba is optional: without it this module still
-imports (its functions are then plain, slow Python) and the laws use NumPy. The compiled
-functions are cached (``cache=True``) in the ``__pycache__`` folder beside this file
-(numba's default; NUMBA_CACHE_DIR moves it): the first call with an empty cache compiles
-them (seconds), later processes load them.
+GIL is released while compiled code runs. numba is optional, and the compiled functions
+are cached on disk (`swarm_core.compiled`).
 """
 
 from __future__ import annotations
@@ -59,11 +51,12 @@ import math
 from typing import Iterator, NamedTuple
 
 import numpy as np
+from swarm_core.compiled import flat, jit, OPTIONS, prange
 
 try:
     import numba
 except ImportError:  # pragma: no cover - the venv pins numba
-    numba = None
+    numba = None  # type: ignore[assignment]  # numba absent: one thread, no numba API
 
 __all__ = [
     'CERTAIN_FACTOR',
@@ -71,14 +64,11 @@ __all__ = [
     'NEAR_FACTOR',
     'PARALLEL_MIN_PAIRS',
     'RowSums',
-    'demote_greedy',
     'exact_rows',
-    'grid_pairs',
     'near_grid',
     'near_sums',
     'row_sums',
     'supported',
-    'swept_uncertain',
     'threads_for',
 ]
 
@@ -102,21 +92,6 @@ PARALLEL_MIN_PAIRS = 2 ** 22
 _EPS = float(np.finfo(np.float64).eps)
 
 
-if numba is not None:
-    _jit = numba.njit
-    _prange = numba.prange
-else:  # pragma: no cover - plain Python stand-ins keep the module importable
-    def _jit(*args, **kwargs):
-        """Return the function unchanged (numba is not installed)."""
-        return (lambda f: f) if not args or not callable(args[0]) else args[0]
-
-    _prange = range
-
-#: Options of every compiled function: cached on disk, IEEE division (inf/NaN, no
-#: ZeroDivisionError), and the GIL released while it runs.
-_OPTIONS = {'cache': True, 'error_model': 'numpy', 'nogil': True}
-
-
 class RowSums(NamedTuple):
     """Row sums of the collision-avoidance law, each float64 (R,) for R = B N rows."""
 
@@ -127,22 +102,22 @@ class RowSums(NamedTuple):
     pole: np.ndarray
 
 
-@_jit(**_OPTIONS)
-def _block_sum(a, lo, n):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _block_sum(a: np.ndarray, lo: int, n: int) -> float:  # pragma: no cover - compiled
     """Sum of a[lo:lo + n], n <= 128, as NumPy sums such a block (8 accumulators)."""
     if n < 8:
         res = 0.0
         for i in range(n):
             res += a[lo + i]
         return res
-    r0 = a[lo]
-    r1 = a[lo + 1]
-    r2 = a[lo + 2]
-    r3 = a[lo + 3]
-    r4 = a[lo + 4]
-    r5 = a[lo + 5]
-    r6 = a[lo + 6]
-    r7 = a[lo + 7]
+    r0: float = a[lo]
+    r1: float = a[lo + 1]
+    r2: float = a[lo + 2]
+    r3: float = a[lo + 3]
+    r4: float = a[lo + 4]
+    r5: float = a[lo + 5]
+    r6: float = a[lo + 6]
+    r7: float = a[lo + 7]
     stop = n - n % 8
     i = 8
     while i < stop:
@@ -162,8 +137,8 @@ def _block_sum(a, lo, n):  # pragma: no cover - compiled
     return res
 
 
-@_jit(**_OPTIONS)
-def _pairwise_sum(a, n):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _pairwise_sum(a: np.ndarray, n: int) -> float:  # pragma: no cover - compiled
     """Sum a[:n] in NumPy's pairwise order (float64 add.reduce of a row, bit for bit).
 
     NumPy halves a segment of more than 128 values (the first half a multiple of 8) and
@@ -203,11 +178,13 @@ def _pairwise_sum(a, n):  # pragma: no cover - compiled
             seg_n[top] = half
             seg_done[top] = False
             top += 1
-    return values[0]
+    result: float = values[0]
+    return result
 
 
-@_jit(**_OPTIONS)
-def _pair(dx, dy, d_bar, d_min, c0, v_t, ex, ey):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _pair(dx: float, dy: float, d_bar: float, d_min: float, c0: float, v_t: float, ex: float,
+          ey: float) -> tuple[float, float, float, float]:  # pragma: no cover
     """Terms of one pair with the NumPy law's operations: (d, coef, phi, pole term).
 
     coef = phi'(d)/d (0 for coincident robots and at the pole), phi = phi(d), and the
@@ -232,8 +209,9 @@ def _pair(dx, dy, d_bar, d_min, c0, v_t, ex, ey):  # pragma: no cover - compiled
     return d, coef, phi, 0.0
 
 
-@_jit(**_OPTIONS)
-def _cell_keys(px, py, n, h):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _cell_keys(px: np.ndarray, py: np.ndarray, n: int,
+               h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # pragma: no cover
     """Cell keys (cx + 1) w + (cy + 1) on a grid of side h of every run, origin and w."""
     runs = px.size // n
     keys = np.empty(px.size, np.int64)
@@ -260,8 +238,9 @@ def _cell_keys(px, py, n, h):  # pragma: no cover - compiled
     return keys, origin, width
 
 
-@_jit(**_OPTIONS)
-def _lower_bound(keys, lo, hi, key):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _lower_bound(keys: np.ndarray, lo: int, hi: int,
+                 key: int) -> int:  # pragma: no cover - compiled
     """First index j in [lo, hi) with keys[j] >= key (keys sorted), else hi."""
     while lo < hi:
         mid = (lo + hi) >> 1
@@ -272,9 +251,11 @@ def _lower_bound(keys, lo, hi, key):  # pragma: no cover - compiled
     return lo
 
 
-@_jit(**_OPTIONS)
-def _near_sums(px, py, ex, ey, n, r2, h, order, keys, origin, width,
-               d_bar, d_min, v_t, out):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _near_sums(px: np.ndarray, py: np.ndarray, ex: np.ndarray, ey: np.ndarray, n: int, r2: float,
+               h: float, order: np.ndarray, keys: np.ndarray, origin: np.ndarray,
+               width: np.ndarray, d_bar: float, d_min: float, v_t: float,
+               out: np.ndarray) -> None:  # pragma: no cover - compiled
     """Sum the pairs with dx^2 + dy^2 < r2 (k != i) exactly, into out (R, 10).
 
     Columns: gx, gy, size, vrow, pole (the NumPy law's terms), then, for the tree code,
@@ -337,14 +318,15 @@ def _near_sums(px, py, ex, ey, n, r2, h, order, keys, origin, width,
         out[i, 9] = sy
 
 
-@_jit(parallel=True, fastmath={'reassoc'}, **_OPTIONS)
-def _far_sums(px, py, n, r2, d_bar, out):  # pragma: no cover - compiled
+@jit(parallel=True, fastmath={'reassoc'}, **OPTIONS)
+def _far_sums(px: np.ndarray, py: np.ndarray, n: int, r2: float, d_bar: float,
+              out: np.ndarray) -> None:  # pragma: no cover - compiled
     """Sum the pairs with dx^2 + dy^2 >= r2 (d > d_bar there), into out (R, 5).
 
     Columns: gx, gy, size, vrow, and band = sum (d_bar / d) (|dx| + |dy|), which bounds
     how far an error of d moves these terms.
     """
-    for i in _prange(px.size):
+    for i in prange(px.size):
         base = (i // n) * n
         xi = px[i]
         yi = py[i]
@@ -374,11 +356,13 @@ def _far_sums(px, py, n, r2, d_bar, out):  # pragma: no cover - compiled
         out[i, 4] = band
 
 
-@_jit(parallel=True, **_OPTIONS)
-def _exact_rows(px, py, ex, ey, n, rows, d_bar, d_min, v_t, out):  # pragma: no cover
+@jit(parallel=True, **OPTIONS)
+def _exact_rows(px: np.ndarray, py: np.ndarray, ex: np.ndarray, ey: np.ndarray, n: int,
+                rows: np.ndarray, d_bar: float, d_min: float, v_t: float,
+                out: np.ndarray) -> None:  # pragma: no cover
     """Write the NumPy law's row sums of the given rows, bit for bit, into out (R, 5)."""
     c0 = d_bar - d_min
-    for j in _prange(rows.size):
+    for j in prange(rows.size):
         i = rows[j]
         base = (i // n) * n
         tx = np.empty(n)
@@ -431,11 +415,6 @@ def _threads(pairs: int) -> Iterator[None]:
         numba.set_num_threads(before)
 
 
-def _flat(a: np.ndarray) -> np.ndarray:
-    """Return a C-contiguous float64 copy (or view) of a, flattened."""
-    return np.ascontiguousarray(a, dtype=np.float64).reshape(-1)
-
-
 def supported(px: np.ndarray, py: np.ndarray, d_bar: float) -> bool:
     """Return whether every run fits the near grid (at most GRID_MAX_CELLS cells wide).
 
@@ -453,7 +432,7 @@ def supported(px: np.ndarray, py: np.ndarray, d_bar: float) -> bool:
 
 
 def near_grid(px: np.ndarray, py: np.ndarray, radius: float
-              ) -> tuple[float, tuple[np.ndarray, ...]]:
+              ) -> tuple[float, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
     """Cell grid for the pairs closer than `radius` (cells slightly larger than it).
 
     Args:
@@ -469,7 +448,7 @@ def near_grid(px: np.ndarray, py: np.ndarray, radius: float
     # Cells a little larger than the radius: a pair closer than it (in rounded d^2) is
     # always in neighbouring cells, even with the rounding of the cell index.
     cell = radius * (1.0 + 1e-6)
-    keys, origin, width = _cell_keys(_flat(px), _flat(py), n, cell)
+    keys, origin, width = _cell_keys(flat(px), flat(py), n, cell)
     local = np.argsort(keys.reshape(-1, n), axis=1, kind='stable')
     order = (local + (np.arange(local.shape[0]) * n)[:, None]).reshape(-1)
     return cell, (order, keys[order], origin, width)
@@ -496,7 +475,7 @@ def near_sums(px: np.ndarray, py: np.ndarray, ex: np.ndarray, ey: np.ndarray,
     n = px.shape[-1]
     cell, grid = near_grid(px, py, radius)
     out = np.empty((px.size, 10))
-    _near_sums(_flat(px), _flat(py), _flat(ex), _flat(ey), n, radius * radius, cell, *grid,
+    _near_sums(flat(px), flat(py), flat(ex), flat(ey), n, radius * radius, cell, *grid,
                d_bar, d_min, v_t, out)
     return out
 
@@ -521,7 +500,7 @@ def exact_rows(px: np.ndarray, py: np.ndarray, ex: np.ndarray, ey: np.ndarray,
     """
     out = np.zeros((px.size, 5))
     with _threads(len(rows) * px.shape[-1]):
-        _exact_rows(_flat(px), _flat(py), _flat(ex), _flat(ey), px.shape[-1],
+        _exact_rows(flat(px), flat(py), flat(ex), flat(ey), px.shape[-1],
                     np.ascontiguousarray(rows, dtype=np.int64), d_bar, d_min, v_t, out)
     return out
 
@@ -551,14 +530,14 @@ def row_sums(px: np.ndarray, py: np.ndarray, ex: np.ndarray, ey: np.ndarray,
     near = near_sums(px, py, ex, ey, radius, d_bar, d_min, v_t)
     far = np.empty((px.size, 5))
     with _threads(px.size * n):
-        _far_sums(_flat(px), _flat(py), n, radius * radius, d_bar, far)
+        _far_sums(flat(px), flat(py), n, radius * radius, d_bar, far)
     gx = far[:, 0] + near[:, 0]
     gy = far[:, 1] + near[:, 1]
     size = far[:, 2] + near[:, 2]
     vrow = far[:, 3] + near[:, 3]
     pole = near[:, 4].copy()
     # The switching bit of a row is certain when g is far enough from the threshold.
-    fex, fey = _flat(ex), _flat(ey)
+    fex, fey = flat(ex), flat(ey)
     h = np.broadcast_to(np.asarray(h, dtype=np.float64), px.shape).reshape(-1)
     h_tol = np.broadcast_to(np.asarray(h_tol, dtype=np.float64), px.shape).reshape(-1)
     tol = (n + 16) * _EPS * abs(v_t) * size
@@ -572,311 +551,3 @@ def row_sums(px: np.ndarray, py: np.ndarray, ex: np.ndarray, ey: np.ndarray,
         exact = exact_rows(px, py, ex, ey, rows, d_bar, d_min, v_t)
         gx[rows], gy[rows], size[rows], vrow[rows], pole[rows] = exact[rows].T
     return RowSums(gx, gy, size, vrow, pole)
-
-
-@_jit(**_OPTIONS)
-def _swept_uncertain(sx, sy, ex, ey, mi, mj, pi, pj, threshold, sagitta, slack,
-                     out):  # pragma: no cover - compiled
-    """Mark pairs whose swept distance may fall below their threshold (see the caller)."""
-    for p in range(pi.size):
-        a = pi[p]
-        b = pj[p]
-        cx = sx[a] - sx[b]
-        cy = sy[a] - sy[b]
-        mx = 0.0
-        my = 0.0
-        movers = 0
-        if mi[p]:
-            mx += ex[a] - sx[a]
-            my += ey[a] - sy[a]
-            movers += 1
-        if mj[p]:
-            mx -= ex[b] - sx[b]
-            my -= ey[b] - sy[b]
-            movers += 1
-        span = mx * mx + my * my
-        t = 0.0
-        if span > 0.0:
-            t = min(1.0, max(0.0, -(cx * mx + cy * my) / span))
-        bound = math.sqrt((cx + t * mx) ** 2 + (cy + t * my) ** 2) - movers * sagitta
-        scale = abs(sx[a]) + abs(sy[a]) + abs(sx[b]) + abs(sy[b])
-        out[p] = bound - slack - 1e-12 * scale < threshold[p]
-
-
-def swept_uncertain(start: np.ndarray, end: np.ndarray, mi: np.ndarray, mj: np.ndarray,
-                    i: np.ndarray, j: np.ndarray, threshold: np.ndarray, sagitta: float,
-                    slack: float) -> np.ndarray:
-    """Pairs whose swept distance over the period might be below their threshold.
-
-    A lower bound of the centre distance of pair (i, j) over the period, with the given
-    robots moving: p_i - p_j runs along the straight segment between its ends (each
-    mover along its chord, at constant speed) up to each mover's deviation from its
-    chord at the same instant, at most |v| T |omega T| / 8 (the arc's acceleration
-    R omega^2 bounds the second derivative of the deviation, which is 0 at both ends).
-    A pair is certain (False) where that bound exceeds its threshold by `slack` plus
-    1e-12 of the coordinates' size, far beyond the rounding of
-    `shield.swept_min_distance` (which is exact, or the chord less the same sagitta),
-    which then cannot find it below the threshold either.
-
-    Args:
-        start: (M, 3) poses at the start of the period.
-        end: (M, 3) poses at its end with every robot moving.
-        mi: bool (P,) the first robot of the pair moves.
-        mj: bool (P,) the second one moves.
-        i: int64 (P,) first robot of each pair.
-        j: int64 (P,) second robot of each pair.
-        threshold: float64 (P,) thresholds of the pairs, m.
-        sagitta: Largest deviation of a mover from its chord (0 when straight), m.
-        slack: Margin for the rounding of the exact distance, m.
-
-    Returns:
-        bool (P,): True where the exact distance is needed.
-
-    """
-    out = np.empty(i.size, np.bool_)
-    _swept_uncertain(_flat(start[:, 0]), _flat(start[:, 1]), _flat(end[:, 0]),
-                     _flat(end[:, 1]), np.ascontiguousarray(mi, np.bool_),
-                     np.ascontiguousarray(mj, np.bool_), np.ascontiguousarray(i, np.int64),
-                     np.ascontiguousarray(j, np.int64), _flat(threshold), float(sagitta),
-                     float(slack), out)
-    return out
-
-
-@_jit(**_OPTIONS)
-def _before(count_a, a, count_b, b, prio):  # pragma: no cover - compiled
-    """Whether heap entry (count_a, a) comes before (count_b, b) in the demotion order."""
-    if count_a != count_b:
-        return count_a > count_b
-    if prio[a] != prio[b]:
-        return prio[a] > prio[b]
-    return a < b
-
-
-@_jit(**_OPTIONS)
-def _push(heap_c, heap_k, size, c, k, prio):  # pragma: no cover - compiled
-    """Push entry (c, k) on the binary heap of `size` entries; return the new size."""
-    pos = size
-    while pos > 0:
-        parent = (pos - 1) >> 1
-        if not _before(c, k, heap_c[parent], heap_k[parent], prio):
-            break
-        heap_c[pos] = heap_c[parent]
-        heap_k[pos] = heap_k[parent]
-        pos = parent
-    heap_c[pos] = c
-    heap_k[pos] = k
-    return size + 1
-
-
-@_jit(**_OPTIONS)
-def _pop(heap_c, heap_k, size, prio):  # pragma: no cover - compiled
-    """Remove the first entry of the heap of `size` entries; return the new size."""
-    size -= 1
-    c = heap_c[size]
-    k = heap_k[size]
-    pos = 0
-    while True:
-        child = 2 * pos + 1
-        if child >= size:
-            break
-        if child + 1 < size and _before(heap_c[child + 1], heap_k[child + 1],
-                                        heap_c[child], heap_k[child], prio):
-            child += 1
-        if not _before(heap_c[child], heap_k[child], c, k, prio):
-            break
-        heap_c[pos] = heap_c[child]
-        heap_k[pos] = heap_k[child]
-        pos = child
-    heap_c[pos] = c
-    heap_k[pos] = k
-    return size
-
-
-@_jit(**_OPTIONS)
-def _state(moving, a, b):  # pragma: no cover - compiled
-    """State of pair (a, b): 0 both move, 1 a alone, 2 b alone, 3 neither (b may be >= N)."""
-    ma = moving[a]
-    mb = b < moving.size and moving[b]
-    if ma and mb:
-        return 0
-    if ma:
-        return 1
-    return 2 if mb else 3
-
-
-@_jit(**_OPTIONS)
-def _demote_greedy(n, moving, prio, pi, pj, bad):  # pragma: no cover - compiled
-    """Greedy demotions of `shield.shield`, one robot at a time, on precomputed pair states.
-
-    bad[p, s] says whether pair p is unsafe in state s (see `_state`; both still is
-    never unsafe). moving is updated in place; returns the demotions per run. The robot
-    to demote comes from a heap ordered by (unsafe pairs, priority, -index) whose stale
-    entries (a count that has changed since) are skipped.
-    """
-    total = moving.size
-    runs = total // n
-    # Pairs of every robot (CSR; pj may be an obstacle, index >= total, never demoted).
-    start = np.zeros(total + 1, np.int64)
-    for p in range(pi.size):
-        start[pi[p] + 1] += 1
-        if pj[p] < total:
-            start[pj[p] + 1] += 1
-    for k in range(total):
-        start[k + 1] += start[k]
-    fill = start[:-1].copy()
-    pairs = np.empty(start[total], np.int64)
-    for p in range(pi.size):
-        pairs[fill[pi[p]]] = p
-        fill[pi[p]] += 1
-        if pj[p] < total:
-            pairs[fill[pj[p]]] = p
-            fill[pj[p]] += 1
-    count = np.zeros(total, np.int64)
-    for p in range(pi.size):
-        a = pi[p]
-        b = pj[p]
-        s = _state(moving, a, b)
-        if s < 3 and bad[p, s]:
-            if s != 2:
-                count[a] += 1
-            if s != 1:
-                count[b] += 1
-    done = np.zeros(runs, np.int64)
-    capacity = n + start[total] + 1
-    heap_c = np.empty(capacity, np.int64)
-    heap_k = np.empty(capacity, np.int64)
-    for r in range(runs):
-        size = 0
-        for k in range(r * n, r * n + n):
-            if count[k] > 0:
-                size = _push(heap_c, heap_k, size, count[k], k, prio)
-        while size > 0:
-            c = heap_c[0]
-            pick = heap_k[0]
-            size = _pop(heap_c, heap_k, size, prio)
-            if c != count[pick]:
-                continue  # stale: pushed again with its new count
-            for q in range(start[pick], start[pick + 1]):
-                p = pairs[q]
-                a = pi[p]
-                b = pj[p]
-                if _state(moving, a, b) != 0:
-                    continue  # pick alone moves: after the demotion nobody does
-                # Both move; after the demotion the other robot alone moves.
-                other = b if a == pick else a
-                if bad[p, 0]:
-                    count[other] -= 1
-                if bad[p, 2 if a == pick else 1]:
-                    count[other] += 1
-                if count[other] > 0:
-                    size = _push(heap_c, heap_k, size, count[other], other, prio)
-            count[pick] = 0
-            moving[pick] = False
-            done[r] += 1
-    return done
-
-
-def demote_greedy(n: int, moving: np.ndarray, prio: np.ndarray, i: np.ndarray,
-                  j: np.ndarray, bad: np.ndarray) -> np.ndarray:
-    """Run the shield's greedy demotions to the end, given every pair's unsafe states.
-
-    The rule of `swarm_core.shield` (one robot per run and round: the mover in the most
-    unsafe pairs, then the largest priority, then the lowest index), with the swept
-    distances of each candidate pair computed once for each state the demotions can
-    reach, so a demotion updates the counts of its own pairs only: O(P log N) in all
-    instead of O(P) per demotion.
-
-    Args:
-        n: Robots per run.
-        moving: bool (B N,) mode 1 now; updated in place to the safe string.
-        prio: float64 (B N,) priorities, without NaN.
-        i: int64 (P,) first robot of each candidate pair (flat index < B N).
-        j: int64 (P,) second robot of each pair (flat index; an obstacle's index is
-            >= B N, and it never moves).
-        bad: bool (P, 3): the pair is unsafe with both moving, with i alone moving, with
-            j alone moving.
-
-    Returns:
-        int64 (B,): demotions per run.
-
-    """
-    return _demote_greedy(n, moving, np.ascontiguousarray(prio, np.float64),
-                          np.ascontiguousarray(i, np.int64), np.ascontiguousarray(j, np.int64),
-                          np.ascontiguousarray(bad, np.bool_))
-
-
-@_jit(**_OPTIONS)
-def _sorted_lower_bound(keys, order, lo, hi, key):  # pragma: no cover - compiled
-    """First index j in [lo, hi) with keys[order[j]] >= key, else hi."""
-    while lo < hi:
-        mid = (lo + hi) >> 1
-        if keys[order[mid]] < key:
-            lo = mid + 1
-        else:
-            hi = mid
-    return lo
-
-
-@_jit(**_OPTIONS)
-def _grid_pairs(x, y, radius):  # pragma: no cover - compiled
-    """Pairs (i < k, in no particular order) with (dx^2 + dy^2) < radius^2, by a cell grid."""
-    n = x.size
-    if n == 0:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    x0 = x[0]
-    y0 = y[0]
-    for i in range(n):
-        x0 = min(x0, x[i])
-        y0 = min(y0, y[i])
-    top = 0
-    for i in range(n):
-        top = max(top, int(math.floor((y[i] - y0) / radius)))
-    width = top + 3
-    keys = np.empty(n, np.int64)
-    for i in range(n):
-        keys[i] = ((int(math.floor((x[i] - x0) / radius)) + 1) * width
-                   + int(math.floor((y[i] - y0) / radius)) + 1)
-    order = np.argsort(keys)
-    r2 = radius * radius
-    cap = 16 * n + 16
-    pi = np.empty(cap, np.int64)
-    pk = np.empty(cap, np.int64)
-    count = 0
-    for i in range(n):
-        cx = keys[i] // width
-        cy = keys[i] % width
-        for col in range(cx - 1, cx + 2):
-            lo = _sorted_lower_bound(keys, order, 0, n, col * width + cy - 1)
-            hi = _sorted_lower_bound(keys, order, lo, n, col * width + cy + 2)
-            for q in range(lo, hi):
-                k = order[q]
-                if k <= i or (x[i] - x[k]) ** 2 + (y[i] - y[k]) ** 2 >= r2:
-                    continue
-                if count == cap:
-                    cap *= 2
-                    grow_i = np.empty(cap, np.int64)
-                    grow_k = np.empty(cap, np.int64)
-                    grow_i[:count] = pi[:count]
-                    grow_k[:count] = pk[:count]
-                    pi = grow_i
-                    pk = grow_k
-                pi[count] = i
-                pk[count] = k
-                count += 1
-    return pi[:count].copy(), pk[:count].copy()
-
-
-def grid_pairs(x: np.ndarray, y: np.ndarray, radius: float
-               ) -> tuple[np.ndarray, np.ndarray]:
-    """Pairs of points closer than `radius`, found through a cell grid of side radius.
-
-    Args:
-        x: float64 (M,) x of the points, m.
-        y: float64 (M,) y of the points, m.
-        radius: Distance, m (> 0); a pair is listed when dx^2 + dy^2 < radius^2.
-
-    Returns:
-        (i, j): int64 (P,) each, i < j, in no particular order.
-
-    """
-    return _grid_pairs(_flat(x), _flat(y), float(radius))

@@ -378,7 +378,7 @@ def collision_avoidance_law(poses: np.ndarray, params: SwarmParams,
     rows = block_rows(px.shape[0], n, block)
     v_t = params.v_t1
     h, vo, h_tol = _tracking(p, e, tgt, v_t)
-    extra_tol = 0.0
+    extra_tol: float | np.ndarray = 0.0
     chosen = _select_kernel(kernel, px, py, params)
     if chosen == 'numpy':
         gx, gy, size, vrow, pole = _numpy_row_sums(px, py, ex, ey, params, rows)
@@ -391,9 +391,8 @@ def collision_avoidance_law(poses: np.ndarray, params: SwarmParams,
                             v_t)
         else:
             from swarm_core.treecode import tree_row_sums
-            sums, extra_tol = tree_row_sums(px, py, ex, ey, params.d_bar, params.d_min,
-                                            v_t)
-            extra_tol = extra_tol.reshape(batch_shape + (n,))
+            sums, tree_tol = tree_row_sums(px, py, ex, ey, params.d_bar, params.d_min, v_t)
+            extra_tol = tree_tol.reshape(batch_shape + (n,))
         gx, gy, size, vrow, pole = (a.reshape(-1, n) for a in sums)
     g = (v_t * (gx * ex + gy * ey) + pole).reshape(batch_shape + (n,))
     tol = ((n + 16) * _EPS * abs(v_t) * size).reshape(batch_shape + (n,)) + extra_tol

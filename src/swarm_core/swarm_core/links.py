@@ -51,19 +51,53 @@ from __future__ import annotations
 
 from collections import deque
 import dataclasses
-from typing import Any
+from typing import Any, Mapping, NamedTuple
 
 import numpy as np
 from swarm_core.dynamics import step_unchecked
 from swarm_core.params import SwarmClfError, SwarmParams
 
-__all__ = ['BitLink', 'Compensator', 'LINK_FIELDS', 'LinkConfig', 'Links', 'PoseLink']
+__all__ = ['BitLink', 'Compensator', 'LINK_FIELDS', 'LINK_INFO', 'LinkConfig', 'LinkFieldInfo',
+           'Links', 'PoseLink']
 
 #: Stream ids of the random generators: (seed + b, stream).
 _NOISE, _POSE_LOSS, _BIT_LOSS = 0, 1, 2
 
 #: Samples drawn per generator call (fixed, so draws never depend on the run length).
 _CHUNK = 256
+
+
+class LinkFieldInfo(NamedTuple):
+    """Description of one `LinkConfig` field, for the controller's ROS parameter.
+
+    The one place each link setting is described: the controller's parameter table
+    (`swarm_clf_controller.specs`) is built from it, and the parameter file's values and
+    units are checked against it.
+
+    Attributes:
+        parameter: The controller's ROS parameter name (``link_seed`` for `seed`).
+        description: Its description, as ``ros2 param describe`` and --help show it.
+        unit: SI unit, or '' (a count of samples says ``samples``).
+        low: Lower bound of the parameter, or None.
+        high: Upper bound of the parameter (narrower than the validator's), or None.
+
+    """
+
+    parameter: str
+    description: str
+    unit: str
+    low: float | None
+    high: float | None
+
+
+def _field(default: Any, unit: str, low: float | None, high: float | None, description: str,
+           parameter: str = '') -> Any:
+    """Return a LinkConfig field with its default and its `LinkFieldInfo` as metadata.
+
+    The parameter is named as the field unless `parameter` names it.
+    """
+    info = LinkFieldInfo(parameter, description, unit, low, high)
+    return dataclasses.field(default=default, metadata={'info': info})
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,14 +116,27 @@ class LinkConfig:
 
     """
 
-    pose_delay: int = 0
-    bit_delay: int = 0
-    pose_loss: float = 0.0
-    bit_loss: float = 0.0
-    pose_noise: float = 0.0
-    heading_noise: float = 0.0
-    compensate: bool = False
-    seed: int = 0
+    pose_delay: int = _field(0, 'samples', 0, 1000,
+                             'Imperfect link: poses reach the law this many samples late')
+    bit_delay: int = _field(0, 'samples', 0, 1000,
+                            'Imperfect link: bits reach the robots this many samples late')
+    pose_loss: float = _field(0.0, '', 0.0, 0.999,
+                              "Imperfect link: probability that a robot's pose of a sample is "
+                              'lost (the law keeps its previous one)')
+    bit_loss: float = _field(0.0, '', 0.0, 0.999,
+                             "Imperfect link: probability that a robot's bit of a sample is "
+                             'lost (the robot keeps its previous one)')
+    pose_noise: float = _field(0.0, 'm', 0.0, 10.0,
+                               'Imperfect link: std of the noise on the measured x and y [m]')
+    heading_noise: float = _field(0.0, 'rad', 0.0, 10.0,
+                                  'Imperfect link: std of the noise on the measured heading '
+                                  '[rad]')
+    compensate: bool = _field(False, '', None, None,
+                              'Predict the poses forward through the bits already sent, '
+                              'against the delays (swarm_core.links.Compensator)')
+    seed: int = _field(0, '', 0, 2**31 - 1,
+                       "Seed of the links' random losses and noise (lockstep runs are "
+                       'deterministic from it)', parameter='link_seed')
 
     def __post_init__(self) -> None:
         """Validate every field.
@@ -145,9 +192,34 @@ class LinkConfig:
                                 'one of ' + ', '.join(LINK_FIELDS))
         return cls(**values)
 
+    def to_parameters(self) -> dict[str, Any]:
+        """Return the fields as the controller's ROS parameters (`LinkFieldInfo.parameter`)."""
+        return {LINK_INFO[name].parameter: _plain(getattr(self, name)) for name in LINK_FIELDS}
+
+    @classmethod
+    def from_parameters(cls, values: Mapping[str, Any]) -> LinkConfig:
+        """Build from the controller's ROS parameters (other keys are ignored).
+
+        Raises:
+            KeyError: A link parameter is missing.
+            SwarmClfError: For an invalid value.
+
+        """
+        return cls(**{name: values[LINK_INFO[name].parameter] for name in LINK_FIELDS})
+
 
 #: Field names of LinkConfig.
 LINK_FIELDS = tuple(f.name for f in dataclasses.fields(LinkConfig))
+
+#: Each field's `LinkFieldInfo`, by field name.
+LINK_INFO: dict[str, LinkFieldInfo] = {
+    f.name: f.metadata['info']._replace(parameter=f.metadata['info'].parameter or f.name)
+    for f in dataclasses.fields(LinkConfig)}
+
+
+def _plain(value: Any) -> Any:
+    """Return a NumPy scalar as the Python int, float or bool a ROS parameter takes."""
+    return value.item() if isinstance(value, np.generic) else value
 
 
 def _seeds(seed: int, lead: tuple[int, ...]) -> list[int]:
@@ -172,7 +244,7 @@ class _Stream:
                      for r in self._rngs]
             self._buffer = np.stack(parts, axis=1)
             self._next = 0
-        out = self._buffer[self._next]
+        out: np.ndarray = self._buffer[self._next]
         self._next += 1
         return out
 
@@ -314,7 +386,8 @@ class Compensator:
     def _bits(self, t: int) -> np.ndarray:
         if t < 0:
             return np.zeros(self._believed.shape[1:], dtype=np.bool_)
-        return self._believed[t % self._length]
+        bits: np.ndarray = self._believed[t % self._length]
+        return bits
 
     def predict(self, view: np.ndarray, arrived: np.ndarray) -> np.ndarray:
         """Advance the estimate to this sample and predict bit_delay samples ahead.
@@ -400,7 +473,7 @@ class Links:
             view = observe(view)
         if self.compensator is not None:
             view = self.compensator.predict(view, arrived)
-        ready = self.uplink.known.all(axis=-1)
+        ready = np.asarray(self.uplink.known.all(axis=-1))
         return view, (bool(ready[0]) if self.lead == () else ready)
 
     def bits_to_apply(self, sigma: np.ndarray, sent: np.ndarray | bool) -> np.ndarray:

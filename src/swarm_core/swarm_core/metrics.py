@@ -255,7 +255,8 @@ def min_pair_distance(poses: np.ndarray) -> float | np.ndarray:
         return _out(d.min(axis=-1), batch)
     out = np.empty(nb)
     for b in range(nb):
-        _, nn = cKDTree(p[b]).query(p[b], k=2)
+        _, found = cKDTree(p[b]).query(p[b], k=2)
+        nn = np.asarray(found)
         own = np.arange(n)
         other = np.where(nn[:, 1] == own, nn[:, 0], nn[:, 1])
         out[b] = np.hypot(p[b, own, 0] - p[b, other, 0], p[b, own, 1] - p[b, other, 1]).min()
@@ -282,7 +283,8 @@ def collision_count(poses: np.ndarray, r: float) -> int | np.ndarray:
         counts = (d < 2.0 * r).sum(axis=-1)
     else:
         counts = np.array([close_pairs(p[b], 2.0 * r)[0].size for b in range(nb)])
-    return _out(counts.astype(np.int64), batch)
+    counts = counts.astype(np.int64)
+    return counts if batch else int(counts[0])
 
 
 def compute_metrics(poses: np.ndarray, params: SwarmParams) -> Metrics:

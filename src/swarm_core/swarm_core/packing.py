@@ -78,8 +78,8 @@ def _check_n(n: object) -> int:
 def _patch(radius: float) -> tuple[np.ndarray, np.ndarray]:
     """Lattice points within `radius` of the origin: integer coords (P, 2), xy (P, 2)."""
     m = int(math.ceil(2.0 * radius / _SQRT3)) + 2
-    a, b = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1), indexing='ij')
-    a, b = a.ravel(), b.ravel()
+    grid_a, grid_b = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1), indexing='ij')
+    a, b = grid_a.ravel(), grid_b.ravel()
     xy = np.column_stack((a + 0.5 * b, 0.5 * _SQRT3 * b))
     keep = (xy * xy).sum(axis=1) <= radius * radius
     return np.column_stack((a[keep], b[keep])).astype(np.int64), xy[keep]
@@ -88,7 +88,7 @@ def _patch(radius: float) -> tuple[np.ndarray, np.ndarray]:
 def _numerator(ab: np.ndarray) -> int:
     """Return n * (second moment about the centroid) of lattice points ab (n, 2), exactly."""
     a, b = ab[:, 0], ab[:, 1]
-    n = ab.shape[0]
+    n = int(ab.shape[0])
     s = int((a * a + a * b + b * b).sum())
     sa, sb = int(a.sum()), int(b.sum())
     return n * s - (sa * sa + sa * sb + sb * sb)

@@ -70,7 +70,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 import enum
-from typing import NamedTuple
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -312,8 +312,12 @@ class PoseCollector:
         return (stamp_ns in (self.last_closed, self._open_stamp)
                 or reference < stamp_ns <= reference + self.frame_hold_ns)
 
-    def _pose_by_pose(self, robots, stamp_ns, rows, now, offer) -> tuple[list, list]:
-        fates, closed = [], []
+    def _pose_by_pose(self, robots: np.ndarray, stamp_ns: int, rows: np.ndarray, now: float,
+                      offer: Callable[[int, int, np.ndarray, float],
+                                      tuple[Offer, list[PoseSet]]]
+                      ) -> tuple[list[Offer], list[PoseSet]]:
+        fates: list[Offer] = []
+        closed: list[PoseSet] = []
         for index, row in zip(robots.tolist(), rows):
             fate, more = offer(index, stamp_ns, row, now)
             fates.append(fate)
@@ -367,7 +371,7 @@ class PoseCollector:
             if self.last_closed is not None and stamp_ns <= self.last_closed:
                 return Offer.LATE, closed
             self._open(stamp_ns, now)
-        if stamp_ns < self._open_stamp:
+        elif stamp_ns < self._open_stamp:
             return Offer.LATE, closed
         self._add(index, row, now)
         if len(self._rows) >= self._expected():
@@ -471,6 +475,9 @@ class PoseCollector:
         return closed[0] if closed else self._close()
 
     def _close(self) -> PoseSet:
+        stamp = self._open_stamp
+        if stamp is None:  # pragma: no cover - only an open set is closed
+            raise RuntimeError('no open pose set to close')
         present = np.array(sorted(self._rows), dtype=np.int64)
         missing = np.setdiff1d(np.arange(self.num_robots), present)
         rows = (np.stack([self._rows[int(i)] for i in present]) if present.size
@@ -479,12 +486,12 @@ class PoseCollector:
             newly = tuple(int(i) for i in missing if not self._absent[i])
             self._absent[missing] = True
             self._absent_count = int(self._absent.sum())
-            self.last_closed = self._open_stamp
+            self.last_closed = stamp
         else:
             # Not a step anyone can decide on (a lone robot, or a bad clock): forget it.
             newly = ()
             self._latest[present] = _NO_POSE
-        result = PoseSet(self._open_stamp, present, rows, missing, newly)
+        result = PoseSet(stamp, present, rows, missing, newly)
         self._open_stamp = None
         self._rows = {}
         return result

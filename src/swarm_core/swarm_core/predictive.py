@@ -101,7 +101,8 @@ def predicted_terms(d: np.ndarray, params: SwarmParams) -> tuple[np.ndarray, np.
 
 
 def _distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
+    dist: np.ndarray = np.hypot(a[..., 0] - b[..., 0], a[..., 1] - b[..., 1])
+    return dist
 
 
 class _Search:
@@ -200,7 +201,7 @@ class _Search:
         if order == 'best':
             for _ in range(limit):
                 lower_c, lower_f = self.improving()
-                by_pole = lower_c.any(axis=-1)
+                by_pole = np.asarray(lower_c.any(axis=-1))
                 score = np.where(by_pole[:, None], np.where(lower_c, self.gain_c, np.inf),
                                  np.where(lower_f, self.gain_f, np.inf))
                 j = np.argmin(score, axis=-1)
@@ -223,8 +224,9 @@ class _Search:
     def rises(self) -> np.ndarray:
         """Return the runs whose string predicts a larger V than all mode 0 (pole first)."""
         tol_c = (self.n + 16) * _EPS * self.mag_c.sum(axis=-1)
-        return (self.total_c > tol_c) | ((np.abs(self.total_c) <= tol_c)
-                                         & (self.total_f > 0.0))
+        rising: np.ndarray = (self.total_c > tol_c) | ((np.abs(self.total_c) <= tol_c)
+                                                       & (self.total_f > 0.0))
+        return rising
 
     def g(self, period: float) -> np.ndarray:
         """Return (V_{k+1}(mode 1) - V_{k+1}(mode 0)) / T per robot, +-inf across the pole."""
@@ -247,7 +249,7 @@ def _numpy_search(stay: np.ndarray, move: np.ndarray, sign: np.ndarray,
     else:
         search = None
         redo = np.arange(nb)
-    if redo.size:
+    if redo.size or search is None:
         zero = _Search(stay[redo], move[redo], np.zeros((redo.size, n), dtype=np.bool_),
                        None if tgt is None else tgt[redo], params, rows, False)
         zero.descend(order)

@@ -17,23 +17,15 @@
 `swarm_core.predictive` descends on V_{k+1} over single-robot flips; its NumPy search
 evaluates every pair with np.hypot (about 20 ns each here, 2 N^2 of them to set up and
 4 N per flip). This kernel runs the same search, decision by decision, on values that
-carry a rigorous bound of their distance to the NumPy search's bits:
-
-- pair terms from sqrt(dx^2 + dy^2), within 3 eps d of np.hypot; a term's error is
-  bounded from its branch's derivative (far branch: 8 eps |e| (d + |e|); barrier branch:
-  8 eps d |w| (d_bar - d_min) / gap^2 + 16 eps phi). Pairs within a relative 1e-9 of
-  d_bar, or within 1e-6 of d_min or closer (the pole and its measure), are evaluated
-  with np.hypot's bits and NumPy's formula, and carry no error;
-- sums in another order than NumPy's pairwise order: (N + 50) eps of the sum of the
-  terms' magnitudes (the mag that the search keeps anyway) for both orders together;
-- each flip's update, and the additions, a few eps of the values involved.
+carry a rigorous bound of their distance to the NumPy search's bits (pair terms, sums
+and set-up in `swarm_core.predictive_setup`); each flip's update and the additions add a
+few eps of the values involved.
 
 Every decision of the search (is a flip improving, which flip is best, does the string
 predict a V above V_k, is g infinite) is taken only when the bounds make it certain;
 otherwise the run is marked and `predictive.predictive_law` evaluates it with NumPy.
 So the chosen string is always the NumPy law's; g agrees with it to the bounds (a few
-hundred eps of mag). The set-up visits each unordered pair once for its four
-positions (each robot still or moved), which also gives the start from all mode 0.
+hundred eps of mag).
 """
 
 from __future__ import annotations
@@ -41,347 +33,22 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from swarm_core.kernels import _grid_pairs, _jit, _OPTIONS
+from swarm_core.compiled import jit, OPTIONS
+from swarm_core.predictive_setup import (_and, _far_per_phi, _far_per_term, _lt, _maybe, _near,
+                                         _neighbours, _pole_status, _rows, _setup, FAR_BAND,
+                                         POLE_BAND)
 
-__all__ = ['FAR_BAND', 'POLE_BAND', 'descend']
+__all__ = ['descend']
 
 _EPS = float(np.finfo(np.float64).eps)
-
-#: Pair distances within this relative distance of d_bar are evaluated with np.hypot.
-FAR_BAND = 1e-9
-
-#: Pair distances below d_min (1 + POLE_BAND) are evaluated with np.hypot.
-POLE_BAND = 1e-6
 
 #: Run flags returned by `descend`.
 OK, UNSURE = 0, 1
 
 
-@_jit(**_OPTIONS)
-def _far_per_phi(d_bar):  # pragma: no cover - compiled
-    """Error of a far term per unit of phi: |phi~ - phi| <= this phi + `_far_per_term`.
-
-    With d~ within 2 eps d of np.hypot's d, |phi~ - phi| <= 3.1 eps d |e| + 5.1 eps phi,
-    and d |e| = e d_bar + 2 phi <= d_bar (1/2 + phi) + 2 phi (e <= 1/2 + e^2 / 2).
-    """
-    return 8.0 * (4.0 + d_bar) * _EPS
-
-
-@_jit(**_OPTIONS)
-def _far_per_term(d_bar):  # pragma: no cover - compiled
-    """Error of a far term that does not scale with phi (see `_far_per_phi`)."""
-    return 8.0 * d_bar * _EPS
-
-
-@_jit(**_OPTIONS)
-def _term(dx, dy, d_bar, d_min, far2, near2, pole2):  # pragma: no cover - compiled
-    """Pole measure, finite part and error bound of the pair term at offset (dx, dy)."""
-    d2 = dx * dx + dy * dy
-    if d2 >= far2:
-        d = math.sqrt(d2)
-        e = d - d_bar
-        return 0.0, 0.5 * (e * e), 8.0 * _EPS * abs(e) * (d + abs(e))
-    if pole2 <= d2 <= near2:
-        d = math.sqrt(d2)
-        gap = d - d_min
-        e = d - d_bar
-        ew = e / gap
-        f = 0.5 * (ew * ew)
-        err = 8.0 * _EPS * d * abs(ew) * (d_bar - d_min) / (gap * gap) + 16.0 * _EPS * f
-        return 0.0, f, err
-    # NumPy's bits (`predictive.predicted_terms` of np.hypot).
-    d = math.hypot(dx, dy)
-    gap = d - d_min
-    e = d - d_bar
-    if gap <= 0.0:
-        return 1.0 - gap / d_min, 0.0, 0.0
-    if d >= d_bar:
-        return 0.0, 0.5 * (e * e), 0.0
-    ew = e / gap
-    return 0.0, 0.5 * (ew * ew), 0.0
-
-
-@_jit(**_OPTIONS)
-def _rows(n):  # pragma: no cover - compiled
-    """Return an (8, S) buffer, S >= n, whose rows are not a multiple of 4 KiB apart.
-
-    The vectorised loops read four rows and update four others; rows whose addresses
-    agree modulo 4096 bytes make the processor's loads wait for unrelated stores (4K
-    aliasing: measured 5 times slower). S = 316 (mod 512) puts every pair of rows at
-    least 352 bytes from a multiple of 4096.
-    """
-    width = n + (316 - n % 512) % 512
-    return np.zeros((8, width))
-
-
-@_jit(**_OPTIONS)
-def _lt(x, ex, y, ey):  # pragma: no cover - compiled
-    """Three-valued x < y for values within ex, ey of the exact ones: 1, 0 or -1 (unsure)."""
-    if ex == 0.0 and ey == 0.0:
-        return 1 if x < y else 0
-    slack = (ex + ey) * (1.0 + 1e-6) + 4.0 * _EPS * (abs(x) + abs(y))
-    if y - x > slack:
-        return 1
-    if x - y > slack:
-        return 0
-    return -1
-
-
-@_jit(**_OPTIONS)
-def _maybe(gain, mag, err, scale):  # pragma: no cover - compiled
-    """Whether gain < -scale mag is not certainly false (`_lt` with these bounds)."""
-    y = -scale * mag
-    slack = (err + scale * err) * (1.0 + 1e-6) + 4.0 * _EPS * (abs(gain) + abs(y))
-    return gain - y <= slack
-
-
-@_jit(**_OPTIONS)
-def _and(a, b):  # pragma: no cover - compiled
-    """Three-valued and."""
-    if a == 0 or b == 0:
-        return 0
-    if a == 1 and b == 1:
-        return 1
-    return -1
-
-
-@_jit(**_OPTIONS)
-def _neighbours(sx, sy, mx, my, reach_factor, d_near):  # pragma: no cover - compiled
-    """Pairs (i < k) whose positions, still or moved, may come within d_near; CSR lists.
-
-    Returns (pi, pk, start, other): the pairs, and for each robot the robots it pairs
-    with, other[start[i]:start[i + 1]].
-    """
-    n = sx.size
-    reach = 0.0
-    for i in range(n):
-        reach = max(reach, math.sqrt((mx[i] - sx[i]) ** 2 + (my[i] - sy[i]) ** 2))
-    pi, pk = _grid_pairs(sx, sy, (d_near + 2.0 * reach) * reach_factor + 1e-9)
-    count = pi.size
-    start = np.zeros(n + 1, np.int64)
-    for p in range(count):
-        start[pi[p] + 1] += 1
-        start[pk[p] + 1] += 1
-    for i in range(n):
-        start[i + 1] += start[i]
-    fill = start[:n].copy()
-    other = np.empty(2 * count, np.int64)
-    for p in range(count):
-        other[fill[pi[p]]] = pk[p]
-        fill[pi[p]] += 1
-        other[fill[pk[p]]] = pi[p]
-        fill[pk[p]] += 1
-    return pi, pk, start, other
-
-
-@_jit(fastmath={'reassoc'}, **_OPTIONS)
-def _far_setup(pos, on, n, d_bar, far2, acc, total):  # pragma: no cover - compiled
-    """Far pair terms (d^2 >= far2) of both starts, and their part of the totals.
-
-    pos is (4, n): x, y still, x, y moved; acc (4, n) gets gain and mag of the given
-    string, then gain and mag of all mode 0. total[1] += sum fq - f0, total[4] += sum
-    |fq - f0|, total[5] += sum fq + f0 (pairs with a mover), over the pairs i < k. The
-    inner loops index with unsigned integers: no negative-index wraparound, so they
-    vectorise.
-    """
-    tot_f = 0.0
-    tot_m = 0.0
-    tot_s = 0.0
-    for i in range(n):
-        xs = pos[0, i]
-        ys = pos[1, i]
-        xm = pos[2, i]
-        ym = pos[3, i]
-        si = on[i]
-        g0 = 0.0
-        g1 = 0.0
-        m0 = 0.0
-        m1 = 0.0
-        row_f = 0.0
-        row_m = 0.0
-        row_s = 0.0
-        for t in range(n - i - 1):
-            k = np.uint64(i + 1 + t)
-            # Terms of the four positions (i still or moved) x (k still or moved).
-            dx = xs - pos[0, k]
-            dy = ys - pos[1, k]
-            d2 = dx * dx + dy * dy
-            e = math.sqrt(d2) - d_bar
-            f_ss = 0.5 * (e * e) if d2 >= far2 else 0.0
-            dx = xs - pos[2, k]
-            dy = ys - pos[3, k]
-            d2 = dx * dx + dy * dy
-            e = math.sqrt(d2) - d_bar
-            f_sm = 0.5 * (e * e) if d2 >= far2 else 0.0
-            dx = xm - pos[0, k]
-            dy = ym - pos[1, k]
-            d2 = dx * dx + dy * dy
-            e = math.sqrt(d2) - d_bar
-            f_ms = 0.5 * (e * e) if d2 >= far2 else 0.0
-            dx = xm - pos[2, k]
-            dy = ym - pos[3, k]
-            d2 = dx * dx + dy * dy
-            e = math.sqrt(d2) - d_bar
-            f_mm = 0.5 * (e * e) if d2 >= far2 else 0.0
-            sk = on[k]
-            # i's chosen position at k's chosen one, i's other one, k's other one.
-            f_s = f_sm if sk else f_ss  # i still, k chosen
-            f_m = f_mm if sk else f_ms  # i moved, k chosen
-            f_q = f_m if si else f_s
-            f_ai = f_s if si else f_m
-            f_o = f_ms if si else f_ss  # i chosen, k still
-            f_p = f_mm if si else f_sm  # i chosen, k moved
-            f_ak = f_o if sk else f_p
-            g0 += f_ai - f_q
-            m0 += f_ai + f_q
-            acc[0, k] += f_ak - f_q
-            acc[1, k] += f_ak + f_q
-            g1 += f_ms - f_ss
-            m1 += f_ms + f_ss
-            acc[2, k] += f_sm - f_ss
-            acc[3, k] += f_sm + f_ss
-            diff = f_q - f_ss
-            row_f += diff
-            row_m += abs(diff)
-            row_s += f_q + f_ss if si or sk else 0.0
-        acc[0, i] += g0
-        acc[1, i] += m0
-        acc[2, i] += g1
-        acc[3, i] += m1
-        tot_f += row_f
-        tot_m += row_m
-        tot_s += row_s
-    total[1] += tot_f
-    total[4] += tot_m
-    total[5] += tot_s
-
-
-@_jit(**_OPTIONS)
-def _setup(sx, sy, mx, my, sigma, tx, ty, has_target, n, d_bar, d_min, far2, near2,
-           pole2, pi, pk, gain, gain_c, mag, mag_c, err, err_c, total):  # pragma: no cover
-    """Gains of both starts (row 0 the given string, row 1 all mode 0) and the totals.
-
-    gain, gain_c, mag, mag_c, err, err_c are (2, n); total is [total_c, total_f, error
-    of total_c, error of total_f, then sums of |fq - f0| and fq + f0 for the bounds].
-    Far terms come from `_far_setup`, the others from the candidate pairs (pi, pk) here.
-    """
-    gain[:] = 0.0
-    gain_c[:] = 0.0
-    mag[:] = 0.0
-    mag_c[:] = 0.0
-    err[:] = 0.0
-    total[:] = 0.0
-    on = np.zeros(n, np.bool_)
-    rows = _rows(n)
-    pos = rows[:4]
-    acc = rows[4:]
-    for i in range(n):
-        on[i] = sigma[i]
-        pos[0, i] = sx[i]
-        pos[1, i] = sy[i]
-        pos[2, i] = mx[i]
-        pos[3, i] = my[i]
-    _far_setup(pos, on, n, d_bar, far2, acc, total)
-    for i in range(n):
-        gain[0, i] = acc[0, i]
-        mag[0, i] = acc[1, i]
-        gain[1, i] = acc[2, i]
-        mag[1, i] = acc[3, i]
-    nonzero_c = np.zeros((2, n), np.int64)
-    cs = np.empty(4)
-    fs = np.empty(4)
-    es = np.empty(4)
-    tot_c = 0.0
-    tot_mc = 0.0
-    tot_e = 0.0
-    for p in range(pi.size):
-        i = pi[p]
-        k = pk[p]
-        near = False
-        for a in range(2):
-            xi = mx[i] if a == 1 else sx[i]
-            yi = my[i] if a == 1 else sy[i]
-            for b in range(2):
-                xk = mx[k] if b == 1 else sx[k]
-                yk = my[k] if b == 1 else sy[k]
-                dx = xi - xk
-                dy = yi - yk
-                if dx * dx + dy * dy >= far2:
-                    c, f, e = 0.0, 0.0, 0.0  # counted by _far_setup
-                else:
-                    c, f, e = _term(dx, dy, d_bar, d_min, far2, near2, pole2)
-                    near = True
-                cs[2 * a + b] = c
-                fs[2 * a + b] = f
-                es[2 * a + b] = e
-        if not near:
-            continue
-        si = 1 if sigma[i] else 0
-        sk = 1 if sigma[k] else 0
-        q = 2 * si + sk
-        ai = 2 * (1 - si) + sk
-        ak = 2 * si + (1 - sk)
-        for r in range(2):
-            qq = q if r == 0 else 0
-            qi = ai if r == 0 else 2
-            qk = ak if r == 0 else 1
-            gain[r, i] += fs[qi] - fs[qq]
-            gain[r, k] += fs[qk] - fs[qq]
-            gain_c[r, i] += cs[qi] - cs[qq]
-            gain_c[r, k] += cs[qk] - cs[qq]
-            mag[r, i] += abs(fs[qi]) + abs(fs[qq])
-            mag[r, k] += abs(fs[qk]) + abs(fs[qq])
-            mag_c[r, i] += cs[qi] + cs[qq]
-            mag_c[r, k] += cs[qk] + cs[qq]
-            nonzero_c[r, i] += cs[qi] + cs[qq] != 0.0
-            nonzero_c[r, k] += cs[qk] + cs[qq] != 0.0
-            err[r, i] += es[qi] + es[qq]
-            err[r, k] += es[qk] + es[qq]
-        if q != 0:  # identical positions give identical terms: no difference
-            tot_c += cs[q] - cs[0]
-            tot_mc += abs(cs[q] - cs[0])
-            total[1] += fs[q] - fs[0]
-            total[4] += abs(fs[q] - fs[0])
-            total[5] += abs(fs[q]) + abs(fs[0])
-            tot_e += es[q] + es[0]
-    # Tracking term (eq. 24) with NumPy's operations; its terms are exact.
-    track_m = 0.0
-    if has_target:
-        for i in range(n):
-            to_s = 0.5 * ((sx[i] - tx) ** 2 + (sy[i] - ty) ** 2)
-            to_m = 0.5 * ((mx[i] - tx) ** 2 + (my[i] - ty) ** 2)
-            to_q = to_m if sigma[i] else to_s
-            to_a = to_s if sigma[i] else to_m
-            gain[0, i] += to_a - to_q
-            mag[0, i] += to_a + to_q
-            gain[1, i] += to_m - to_s
-            mag[1, i] += to_m + to_s
-            total[1] += to_q - to_s
-            track_m += abs(to_q - to_s)
-    # Rounding: both orders of summation (any order: 2 n terms of sum mag), and the far
-    # terms' errors (`_far_per_phi`).
-    scale = (2 * n + 80) * _EPS
-    far_abs = _far_per_phi(d_bar)
-    far_one = 2.0 * n * _far_per_term(d_bar)
-    for r in range(2):
-        for i in range(n):
-            err[r, i] += ((scale + far_abs) * mag[r, i] + far_one
-                          + 4.0 * _EPS * abs(gain[r, i]))
-            # Pole terms are exact; up to two of them add up to the same bits in any order.
-            if nonzero_c[r, i] > 2:
-                err_c[r, i] = scale * mag_c[r, i] + 4.0 * _EPS * abs(gain_c[r, i])
-            else:
-                err_c[r, i] = 0.0
-    total[0] = tot_c
-    # Both sums' rounding: rows then rows' sums here; blocks of pairwise sums in NumPy.
-    total[2] = (3 * n + 100) * _EPS * tot_mc
-    total[3] = (tot_e + (3 * n + 100) * _EPS * (total[4] + track_m)
-                + _far_per_phi(d_bar) * total[5] + n * n * _far_per_term(d_bar)
-                + 4.0 * _EPS * abs(total[1]))
-
-
-@_jit(fastmath={'reassoc'}, **_OPTIONS)
-def _far_flip(ax, ay, bx, by, qa, n, d_bar, far2, stats):  # pragma: no cover - compiled
+@jit(fastmath={'reassoc'}, **OPTIONS)
+def _far_flip(ax: float, ay: float, bx: float, by: float, qa: np.ndarray, n: int, d_bar: float,
+              far2: float, stats: np.ndarray) -> None:  # pragma: no cover - compiled
     """Far part of a flip from (ax, ay) to (bx, by): every robot's gain, mag and bound.
 
     qa is (4, n): each robot's chosen position (x, y) and its other one; stats (4, n)
@@ -426,9 +93,12 @@ def _far_flip(ax, ay, bx, by, qa, n, d_bar, far2, stats):  # pragma: no cover - 
         stats[3, k] = 1.0 if _maybe(gain, mag, err, scale) else 0.0
 
 
-@_jit(**_OPTIONS)
-def _flip(j, qa, stats, sigma, start, other, n, d_bar, d_min, far2, near2, pole2,
-          gain_c, mag_c, err_c, total, pole_lc, pole_small):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _flip(j: int, qa: np.ndarray, stats: np.ndarray, sigma: np.ndarray, start: np.ndarray,
+          other: np.ndarray, n: int, d_bar: float, d_min: float, far2: float, near2: float,
+          pole2: float, gain_c: np.ndarray, mag_c: np.ndarray, err_c: np.ndarray,
+          total: np.ndarray, pole_lc: np.ndarray,
+          pole_small: np.ndarray) -> None:  # pragma: no cover - compiled
     """Flip robot j and update every other robot's gain, its bound and statuses (O(N))."""
     scale = (n + 16) * _EPS
     gain = stats[0]
@@ -484,28 +154,9 @@ def _flip(j, qa, stats, sigma, start, other, n, d_bar, d_min, far2, near2, pole2
     qa[3, j] = ay
 
 
-@_jit(**_OPTIONS)
-def _near(dx, dy, d_bar, d_min, far2, near2, pole2):  # pragma: no cover - compiled
-    """`_term` of a pair closer than far2 (squared), else zeros (the far loops have it)."""
-    if dx * dx + dy * dy >= far2:
-        return 0.0, 0.0, 0.0
-    return _term(dx, dy, d_bar, d_min, far2, near2, pole2)
-
-
-@_jit(**_OPTIONS)
-def _pole_status(g_c, m_c, e_c, scale):  # pragma: no cover - compiled
-    """Three-valued (gain_c < -tol_c, |gain_c| <= tol_c) of a robot, tol_c = scale mag_c."""
-    tol_c = scale * m_c
-    e_tol_c = scale * e_c
-    lower_c = _lt(g_c, e_c, -tol_c, e_tol_c)
-    small_c = 1 - _lt(tol_c, e_tol_c, abs(g_c), e_c)
-    if small_c == 2:
-        small_c = -1
-    return lower_c, small_c
-
-
-@_jit(**_OPTIONS)
-def _status(lower_c, small_c, g, m, e, maybe, scale):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _status(lower_c: int, small_c: int, g: float, m: float, e: float, maybe: float,
+            scale: float) -> tuple[int, int]:  # pragma: no cover - compiled
     """Three-valued (lower pole measure, lower finite part) of a robot's flip, fast.
 
     From its pole status (`_pole_status`, kept by the flips), gain, mag, their bound and
@@ -516,9 +167,11 @@ def _status(lower_c, small_c, g, m, e, maybe, scale):  # pragma: no cover - comp
     return lower_c, _and(small_c, _lt(g, e, -scale * m, scale * e))
 
 
-@_jit(**_OPTIONS)
-def _descend(best, qa, stats, sigma, start, other, n, d_bar, d_min, far2, near2, pole2,
-             gain_c, mag_c, err_c, total):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _descend(best: bool, qa: np.ndarray, stats: np.ndarray, sigma: np.ndarray, start: np.ndarray,
+             other: np.ndarray, n: int, d_bar: float, d_min: float, far2: float, near2: float,
+             pole2: float, gain_c: np.ndarray, mag_c: np.ndarray, err_c: np.ndarray,
+             total: np.ndarray) -> tuple[int, int]:  # pragma: no cover - compiled
     """Descend from sigma (updated in place); return OK or UNSURE, and the flips."""
     gain = stats[0]
     mag = stats[1]
@@ -595,8 +248,9 @@ def _descend(best, qa, stats, sigma, start, other, n, d_bar, d_min, far2, near2,
     return OK, flips
 
 
-@_jit(**_OPTIONS)
-def _rises(total, mag_c, err_c, n):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _rises(total: np.ndarray, mag_c: np.ndarray, err_c: np.ndarray,
+           n: int) -> int:  # pragma: no cover - compiled
     """Three-valued: the string predicts a larger V than all mode 0 (pole first)."""
     scale = (n + 16) * _EPS
     sum_c = 0.0
@@ -619,8 +273,10 @@ def _rises(total, mag_c, err_c, n):  # pragma: no cover - compiled
     return 1 if both == 1 else -1
 
 
-@_jit(**_OPTIONS)
-def _g(sigma, gain, gain_c, mag_c, err_c, n, period, out):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _g(sigma: np.ndarray, gain: np.ndarray, gain_c: np.ndarray, mag_c: np.ndarray,
+       err_c: np.ndarray, n: int, period: float,
+       out: np.ndarray) -> bool:  # pragma: no cover - compiled
     """Write `predictive._Search.g` into out; return False if a pole decision is unsure."""
     scale = (n + 16) * _EPS
     for i in range(n):
@@ -638,8 +294,10 @@ def _g(sigma, gain, gain_c, mag_c, err_c, n, period, out):  # pragma: no cover -
     return True
 
 
-@_jit(**_OPTIONS)
-def _start(r, sx, sy, mx, my, sigma, gain, mag, err, stats, qa):  # pragma: no cover
+@jit(**OPTIONS)
+def _start(r: int, sx: np.ndarray, sy: np.ndarray, mx: np.ndarray, my: np.ndarray,
+           sigma: np.ndarray, gain: np.ndarray, mag: np.ndarray, err: np.ndarray,
+           stats: np.ndarray, qa: np.ndarray) -> None:  # pragma: no cover
     """Load start r's gains into stats and the chosen and other positions into qa."""
     for i in range(sigma.size):
         stats[0, i] = gain[r, i]
@@ -653,9 +311,11 @@ def _start(r, sx, sy, mx, my, sigma, gain, mag, err, stats, qa):  # pragma: no c
                                     (sigma.size + 16) * _EPS) else 0.0
 
 
-@_jit(**_OPTIONS)
-def _run(stay, move, sigma0, target, has_target, start_sign, best, monotone, d_bar,
-         d_min, period, sigma_out, g_out, flips_out):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _run(stay: np.ndarray, move: np.ndarray, sigma0: np.ndarray, target: np.ndarray,
+         has_target: bool, start_sign: bool, best: bool, monotone: bool, d_bar: float,
+         d_min: float, period: float, sigma_out: np.ndarray, g_out: np.ndarray,
+         flips_out: np.ndarray) -> int:  # pragma: no cover - compiled
     """One run of the predictive law; return OK or UNSURE."""
     n = sigma0.size
     sx = np.ascontiguousarray(stay[:, 0])

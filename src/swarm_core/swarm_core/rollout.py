@@ -40,6 +40,7 @@ from typing import Callable, NamedTuple, Sequence
 
 import numpy as np
 from swarm_core import metrics as mt
+from swarm_core import packing
 from swarm_core.dynamics import step_unchecked
 from swarm_core.laws import LawResult
 from swarm_core.links import LinkConfig, Links
@@ -165,14 +166,14 @@ def _decide_where_ready(law: Callable[[np.ndarray, np.ndarray | None], LawResult
     out = _nan_result(shape)
     if not np.any(ready):
         return out
-    idx = np.nonzero(ready)[0]
+    idx = np.nonzero(np.asarray(ready))[0]
     sub_target = target
     if target is not None and np.ndim(target) == 2:
         sub_target = np.asarray(target)[idx]
     res = law(seen[idx], sub_target)
     validate_modes(res.sigma, (idx.size,) + shape[1:], name='observed modes')
     for mine, theirs in zip(out, res):
-        mine[idx] = theirs
+        np.asarray(mine)[idx] = theirs  # every field is an array here (runs have a lead)
     return out
 
 
@@ -235,7 +236,10 @@ class _Overlaps:
     """The pairs closer than 2 r at the previous recorded step, to count onsets."""
 
     def __init__(self) -> None:
-        self.previous: list[set[tuple[int, int]]] | np.ndarray | None = None
+        #: The pairs as a bool (B, P) array of the dense pairs (N <= DENSE_MAX_N)...
+        self.previous: np.ndarray | None = None
+        #: ... or as a set of (i, j) per run beyond.
+        self.previous_sets: list[set[tuple[int, int]]] | None = None
 
     def onsets(self, poses: np.ndarray, r: float) -> np.ndarray:
         n = poses.shape[1]
@@ -245,18 +249,19 @@ class _Overlaps:
             hit = d < 2.0 * r
             new = hit if self.previous is None else hit & ~self.previous
             self.previous = hit
-            return new.sum(axis=-1).astype(np.int64)
+            counts: np.ndarray = new.sum(axis=-1).astype(np.int64)
+            return counts
         current = [set(zip(*(a.tolist() for a in mt.close_pairs(p[:, :2], 2.0 * r))))
                    for p in poses]
-        before = self.previous or [set() for _ in current]
-        self.previous = current
+        before = self.previous_sets or [set() for _ in current]
+        self.previous_sets = current
         return np.array([len(c - b) for c, b in zip(current, before)], dtype=np.int64)
 
 
 def _state_metrics(poses: np.ndarray, params: SwarmParams, names: Sequence[str],
-                   delta_star: float, overlaps: _Overlaps) -> dict[str, np.ndarray]:
+                   delta_star: float, overlaps: _Overlaps) -> dict[str, float | np.ndarray]:
     """State metrics of a batch of true poses (B, N, 3)."""
-    out: dict[str, np.ndarray] = {}
+    out: dict[str, float | np.ndarray] = {}
     if 'delta' in names:
         out['delta'] = mt.dispersion(poses, params.r)
     if 'delta_tilde' in names or 'eta' in names:
@@ -321,7 +326,7 @@ def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str | Law,
     else:
         record = []
     record_set = set(record)
-    delta_star = mt.delta_star(poses.shape[1]) if 'eta' in names else float('nan')
+    delta_star = packing.delta_star(poses.shape[1]) if 'eta' in names else float('nan')
     wants_decision = any(name in _DECISION_METRICS for name in names)
     series: dict[str, list[np.ndarray]] = {name: [] for name in names}
     last_modes = np.zeros(poses.shape[:2], dtype=np.bool_)
@@ -333,7 +338,7 @@ def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str | Law,
     for k in range(steps + 1):
         recording = k in record_set
         res = None
-        ready = True
+        ready: np.ndarray | bool = True
         if k < steps or (recording and wants_decision):
             if channel is None:
                 res = law(_seen(poses, observe), target)
@@ -353,8 +358,9 @@ def rollout_batch(poses0: np.ndarray, params: SwarmParams, strategy: str | Law,
             applied = res.sigma if channel is None else channel.bits_to_apply(res.sigma,
                                                                               ready)
             last_modes = applied
-            wanted += (res.sigma | res.demoted).sum(axis=-1)
-            demoted += res.demoted.sum(axis=-1)
+            demoted_now = np.zeros_like(res.sigma) if res.demoted is None else res.demoted
+            wanted += (res.sigma | demoted_now).sum(axis=-1)
+            demoted += demoted_now.sum(axis=-1)
             poses = step_unchecked(poses, applied, params)
     return BatchTrajectory(
         final_poses=poses,

@@ -40,8 +40,8 @@ least), then to the lowest index. A pair with one mover forces that mover out.
 The cost does not grow with the demotions: a pair's swept distance depends only on its
 own two robots' modes, so each candidate pair's distance is computed once for each state
 the demotions can reach (both move, either alone), and only where a rigorous lower bound
-does not clear the threshold (`kernels.swept_uncertain`); the rule then runs on the counts
-of unsafe pairs (`kernels.demote_greedy`), giving the strings and round counts of the
+does not clear the threshold (`shield_kernels.swept_uncertain`); the rule then runs on the counts
+of unsafe pairs (`shield_kernels.demote_greedy`), giving the strings and round counts of the
 round-by-round rescan (tested against it in test_shield_reference.py).
 
 Obstacles (e.g. the last pose of a robot that stopped reporting) are still points that
@@ -52,6 +52,17 @@ inside: a mover whose swept path over the period would leave it is demoted, what
 other robots do (the extreme x and y of an arc, `swept_extent`, are in closed form too).
 A robot already outside may not move further out. These demotions come first; the pair
 rounds follow on what is left.
+
+A collision disc that is not at the axle (`OffsetCollider`: the GRITSbot's, as the
+Robotarium's simulator V2 checks it, sits ahead of the axle along the heading) is kept
+through its axle: the collider is at the fixed distance `offset` from the axle centre
+whatever the heading, so by the triangle inequality two colliders are at least the axle
+distance less 2 offset apart, at every instant of the swept paths. The shield keeps the
+axles `OffsetCollider.axle_distance` (clearance + 2 offset) apart, and so the colliders
+`clearance` apart; mode 0 still moves no axle, so it stays the safe fallback (an exact
+collider distance would not: turning on the spot swings the collider on a circle of
+radius offset about the axle). Each collider stays inside the rectangle less its margin
+when the axle keeps `offset` further in.
 
 The guarantee assumes that the plant follows the model within one period: the shield is
 exact for the model's motion, not for wheel slip, latency or a pose error.
@@ -68,8 +79,9 @@ from scipy.spatial import cKDTree
 from swarm_core.dynamics import step_unchecked
 from swarm_core.params import SwarmClfError, SwarmParams
 
-__all__ = ['Bounds', 'DENSE_MAX_N', 'STRAIGHT_RADIUS', 'ShieldResult', 'TOLERANCE',
-           'shield', 'swept_extent', 'swept_min_distance', 'validate_bounds']
+__all__ = ['Bounds', 'DENSE_MAX_N', 'OffsetCollider', 'STRAIGHT_RADIUS', 'ShieldResult',
+           'TOLERANCE', 'collider_centres', 'shield', 'swept_extent', 'swept_min_distance',
+           'validate_bounds']
 
 #: Up to this N every pair is a candidate (dense); above, candidates come from a KD-tree.
 DENSE_MAX_N = 64
@@ -79,7 +91,7 @@ DENSE_MAX_N = 64
 TOLERANCE = 1e-12
 
 #: Margin [m] by which a pair's lower bound of its swept distance must clear its threshold
-#: for the shield to skip the exact distance (`kernels.swept_uncertain`).
+#: for the shield to skip the exact distance (`shield_kernels.swept_uncertain`).
 SHORTCUT_SLACK = 1e-9
 
 #: Above this turning radius [m] an arc is handled as its chord less its sagitta: the arc
@@ -128,6 +140,54 @@ class Bounds(NamedTuple):
         """Return the rectangle the centres keep to: (xmin, xmax, ymin, ymax) less margin."""
         m = self.margin
         return self.xmin + m, self.xmax - m, self.ymin + m, self.ymax - m
+
+
+class OffsetCollider(NamedTuple):
+    """A collision disc at a fixed offset ahead of the axle centre, along the heading.
+
+    Attributes:
+        offset: Distance of the disc's centre ahead of the axle centre, m (>= 0).
+        diameter: The disc's diameter, m: two colliders closer than this collide.
+        clearance: Distance the shield keeps between two colliders, m (>= diameter; None
+            means the diameter).
+
+    """
+
+    offset: float
+    diameter: float
+    clearance: float | None = None
+
+    @property
+    def keep(self) -> float:
+        """Return the distance kept between colliders: clearance, or the diameter."""
+        return self.diameter if self.clearance is None else float(self.clearance)
+
+    @property
+    def axle_distance(self) -> float:
+        """Return the axle distance that keeps two colliders `keep` apart: keep + 2 offset."""
+        return self.keep + 2.0 * abs(self.offset)
+
+    def validated(self) -> OffsetCollider:
+        """Return self with floats, or raise SwarmClfError for a negative or bad field."""
+        offset, diameter = float(self.offset), float(self.diameter)
+        keep = diameter if self.clearance is None else float(self.clearance)
+        if not (math.isfinite(offset) and offset >= 0.0):
+            raise SwarmClfError('collider offset', self.offset, '0 <= offset < inf (m)')
+        if not (math.isfinite(diameter) and diameter > 0.0):
+            raise SwarmClfError('collider diameter', self.diameter, '0 < diameter < inf (m)')
+        if not (math.isfinite(keep) and keep >= diameter):
+            raise SwarmClfError('collider clearance', self.clearance,
+                                f'diameter={diameter!r} <= clearance < inf (m)')
+        return OffsetCollider(offset, diameter, keep)
+
+
+def collider_centres(poses: np.ndarray, collider: OffsetCollider) -> np.ndarray:
+    """Return the colliders' centres, (..., 2): [x, y] + offset [cos theta, sin theta], m."""
+    poses = np.asarray(poses, dtype=np.float64)
+    th = poses[..., 2]
+    out: np.ndarray = poses[..., :2] + collider.offset * np.stack([np.cos(th), np.sin(th)],
+                                                                  axis=-1)
+    return out
 
 
 def validate_bounds(bounds: Bounds | Sequence[float]) -> Bounds:
@@ -202,7 +262,8 @@ def swept_extent(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
     two_pi = 2.0 * np.pi
 
     def reaches(angle: float) -> np.ndarray:
-        return moving & (angle + two_pi * np.ceil((lo - angle) / two_pi) <= hi)
+        hit: np.ndarray = moving & (angle + two_pi * np.ceil((lo - angle) / two_pi) <= hi)
+        return hit
 
     sin_th, cos_th = np.sin(th), np.cos(th)
     for angle, col, value in ((0.5 * np.pi, 0, x0 + radius * (1.0 - sin_th)),
@@ -222,10 +283,11 @@ def _leaving(poses: np.ndarray, moving: np.ndarray, params: SwarmParams,
     ext = swept_extent(poses, end, moving, params)
     xlo, xhi, ylo, yhi = bounds.inner
     x, y = poses[:, 0], poses[:, 1]
-    return moving & ((ext[:, 0] < np.minimum(xlo, x) - TOLERANCE)
-                     | (ext[:, 1] > np.maximum(xhi, x) + TOLERANCE)
-                     | (ext[:, 2] < np.minimum(ylo, y) - TOLERANCE)
-                     | (ext[:, 3] > np.maximum(yhi, y) + TOLERANCE))
+    leaving: np.ndarray = moving & ((ext[:, 0] < np.minimum(xlo, x) - TOLERANCE)
+                                    | (ext[:, 1] > np.maximum(xhi, x) + TOLERANCE)
+                                    | (ext[:, 2] < np.minimum(ylo, y) - TOLERANCE)
+                                    | (ext[:, 3] > np.maximum(yhi, y) + TOLERANCE))
+    return leaving
 
 
 def swept_min_distance(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
@@ -247,7 +309,7 @@ def swept_min_distance(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
     """
     d0 = np.hypot(start[i, 0] - start[j, 0], start[i, 1] - start[j, 1])
     d1 = np.hypot(end[i, 0] - end[j, 0], end[i, 1] - end[j, 1])
-    out = np.minimum(d0, d1)
+    out: np.ndarray = np.minimum(d0, d1)
     mi, mj = moving[i], moving[j]
     some = mi | mj
     if not some.any():
@@ -271,7 +333,8 @@ def swept_min_distance(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
         if params.integrator == 'exact' and omega != 0.0:
             sagitta = abs(v_t * period) * abs(omega * period) / 8.0
             inner = inner - sagitta * (mi.astype(float) + mj.astype(float))
-        return np.minimum(out, np.where(some, inner, out))
+        closest: np.ndarray = np.minimum(out, np.where(some, inner, out))
+        return closest
     # Arcs of radius R = v / omega, written with u(phi) = (sin phi, -cos phi) =
     # w(phi - pi / 2): p(tau) = p0 + R (u(th + omega tau) - u(th)).
     ti, tj = start[i, 2], start[j, 2]
@@ -294,7 +357,8 @@ def swept_min_distance(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
         tau = np.mod(psi0 - psi_star, two_pi) / -omega
     interior = some & (tau <= period) & (rho != 0.0)
     inner = np.abs(np.hypot(cx, cy) - np.abs(rho))
-    return np.where(interior, np.minimum(out, inner), out)
+    closest_arc: np.ndarray = np.where(interior, np.minimum(out, inner), out)
+    return closest_arc
 
 
 def _grid_ok(points: np.ndarray, radius: float) -> bool:
@@ -319,7 +383,7 @@ def _candidates(points: np.ndarray, run: np.ndarray, radius: float,
         # One run: the compiled cell grid. Its pairs are those of the KD-tree up to the
         # rounding of d^2 at `radius` itself, where no pair can be unsafe (a pair at
         # least safety + 2 reach apart stays safety apart): the same demotions.
-        from swarm_core.kernels import grid_pairs
+        from swarm_core.shield_kernels import grid_pairs
         return grid_pairs(points[:, 0], points[:, 1], radius * (1.0 + 1e-9))
     # Runs side by side in x, far enough apart that no pair spans two runs.
     span = float(np.ptp(points[:, 0])) + 2.0 * radius + 1.0
@@ -336,7 +400,7 @@ def _uncertain(flat: np.ndarray, end: np.ndarray, mi: np.ndarray, mj: np.ndarray
     """Pairs (bool) whose swept distance may be below threshold (all without numba)."""
     if importlib.util.find_spec('numba') is None:
         return np.ones(i.size, np.bool_)
-    from swarm_core.kernels import swept_uncertain
+    from swarm_core.shield_kernels import swept_uncertain
 
     arc = params.integrator == 'exact' and params.omega1 != 0.0
     sagitta = abs(params.v_t1 * params.T) * abs(params.omega1 * params.T) / 8.0
@@ -354,11 +418,11 @@ def _demote(flat: np.ndarray, end: np.ndarray, move_all: np.ndarray, moving: np.
     most three states: both move, i alone, j alone. Their distances are computed once,
     by `swept_min_distance` on the same poses and ends as a round would use (elementwise,
     so with the same bits), and the rule then runs on the counts of unsafe pairs, each
-    demotion updating its own pairs only (`kernels.demote_greedy`). The result is the
+    demotion updating its own pairs only (`shield_kernels.demote_greedy`). The result is the
     string that demoting one robot per run and round, rescanning every pair, would give;
     the rounds are the largest number of demotions of a run.
     """
-    from swarm_core.kernels import demote_greedy
+    from swarm_core.shield_kernels import demote_greedy
 
     total = flat.shape[0]
     mi, mj = move_all[i], move_all[j]
@@ -391,7 +455,8 @@ def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
            priority: np.ndarray | None = None, safety: float | None = None,
            obstacles: np.ndarray | None = None,
            margins: np.ndarray | None = None,
-           bounds: Bounds | Sequence[float] | None = None) -> ShieldResult:
+           bounds: Bounds | Sequence[float] | None = None,
+           collider: OffsetCollider | None = None) -> ShieldResult:
     """Demote robots of a candidate string to mode 0 until the next period is safe.
 
     Args:
@@ -406,15 +471,25 @@ def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
         margins: (M,) extra distance from each obstacle, m (default 0).
         bounds: A rectangle the centres must stay in (`Bounds`, or its 4 or 5 numbers);
             None: no rectangle.
+        collider: A collision disc ahead of each axle (`OffsetCollider`); None: the
+            axle centres. Given, the axles keep at least its `axle_distance` apart (so
+            the colliders keep `clearance`; `safety` and obstacles still apply to the
+            axles) and `offset` further inside `bounds` (so the colliders keep inside).
 
     Returns:
         ShieldResult with the safe string; see the module docstring for the choice.
 
     Raises:
-        SwarmClfError: For invalid bounds.
+        SwarmClfError: For invalid bounds or collider.
 
     """
     safety = params.d_safe if safety is None else float(safety)
+    if collider is not None:
+        collider = collider.validated()
+        safety = max(safety, collider.axle_distance)
+        if bounds is not None:
+            bounds = validate_bounds(bounds)
+            bounds = bounds._replace(margin=bounds.margin + collider.offset)
     poses = np.asarray(poses, dtype=np.float64)
     sigma = np.asarray(sigma, dtype=np.bool_)
     shape = sigma.shape
@@ -458,7 +533,7 @@ def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
         pairs = pairs[pairs[:, 0] < n] if pairs.size else np.zeros((0, 2), np.int64)
         i, j = pairs[:, 0].astype(np.int64), pairs[:, 1].astype(np.int64)
     threshold = np.full(i.shape, safety)
-    if obstacles is not None:
+    if obstacles is not None and margins is not None:  # margins is set with obstacles
         obstacle_pair = j >= n
         threshold[obstacle_pair] += margins[j[obstacle_pair] - n]
     d0 = np.hypot(flat[i, 0] - flat[j, 0], flat[i, 1] - flat[j, 1])

@@ -52,7 +52,8 @@ import math
 
 import numpy as np
 from swarm_core import kernels
-from swarm_core.kernels import _jit, _OPTIONS, RowSums
+from swarm_core.compiled import jit, OPTIONS
+from swarm_core.kernels import RowSums
 
 __all__ = ['DEPTH', 'LEAF', 'ORDER', 'THETA', 'far_field', 'tree_row_sums']
 
@@ -92,8 +93,8 @@ def _coefficients(order: int) -> tuple[np.ndarray, np.ndarray]:
     return a, inv_fact
 
 
-@_jit(**_OPTIONS)
-def _spread(v):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _spread(v: int) -> int:  # pragma: no cover - compiled
     """Spread the 16 low bits of v to the even bits (Morton interleave)."""
     v = v & 0xFFFF
     v = (v | (v << 8)) & 0x00FF00FF
@@ -103,8 +104,9 @@ def _spread(v):  # pragma: no cover - compiled
     return v
 
 
-@_jit(**_OPTIONS)
-def _morton(px, py, depth):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _morton(px: np.ndarray, py: np.ndarray,
+            depth: int) -> np.ndarray:  # pragma: no cover - compiled
     """Morton codes of the points on a 2^depth grid over their bounding square."""
     n = px.size
     x0 = px.min()
@@ -120,8 +122,9 @@ def _morton(px, py, depth):  # pragma: no cover - compiled
     return code
 
 
-@_jit(**_OPTIONS)
-def _build(code, leaf, depth):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _build(code: np.ndarray, leaf: int,
+           depth: int) -> tuple[np.ndarray, ...]:  # pragma: no cover - compiled
     """Quadtree over sorted Morton codes, breadth first: node ranges, levels, children."""
     n = code.size
     cap = 1 + 4 * (depth * n // (leaf + 1) + 1)
@@ -158,8 +161,10 @@ def _build(code, leaf, depth):  # pragma: no cover - compiled
             first[:nodes].copy(), count[:nodes].copy())
 
 
-@_jit(**_OPTIONS)
-def _moments(xs, ys, start, stop, first, count, levels, order, inv_fact):  # pragma: no cover
+@jit(**OPTIONS)
+def _moments(xs: np.ndarray, ys: np.ndarray, start: np.ndarray, stop: np.ndarray,
+             first: np.ndarray, count: np.ndarray, levels: np.ndarray, order: int,
+             inv_fact: np.ndarray) -> tuple[np.ndarray, ...]:  # pragma: no cover
     """Centres, radii and moments of every node, scaled for `_m2l`.
 
     Moments are kept as S_mn = M_mn / (m! n!): a leaf sums (w^m / m!) (conj(w)^n / n!)
@@ -225,8 +230,9 @@ def _moments(xs, ys, start, stop, first, count, levels, order, inv_fact):  # pra
     return cx, cy, radius, re, im
 
 
-@_jit(**_OPTIONS)
-def _scaled_powers(w, order, inv_fact, pw, pb):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _scaled_powers(w: complex, order: int, inv_fact: np.ndarray, pw: np.ndarray,
+                   pb: np.ndarray) -> None:  # pragma: no cover - compiled
     """Fill pw[k] = w^k / k! and pb[k] = conj(w)^k / k! for k = 0..order."""
     pw[0] = 1.0
     pb[0] = 1.0
@@ -235,8 +241,9 @@ def _scaled_powers(w, order, inv_fact, pw, pb):  # pragma: no cover - compiled
         pb[k] = pw[k].conjugate()
 
 
-@_jit(fastmath={'contract', 'reassoc'}, **_OPTIONS)
-def _m2l(loc_re, loc_im, m_re, m_im, zx, zy, order, a_coef, work):  # pragma: no cover
+@jit(fastmath={'contract', 'reassoc'}, **OPTIONS)
+def _m2l(loc_re: np.ndarray, loc_im: np.ndarray, m_re: np.ndarray, m_im: np.ndarray, zx: float,
+         zy: float, order: int, a_coef: np.ndarray, work: np.ndarray) -> None:  # pragma: no cover
     """Add the local expansion, about the target centre, of a source cell's moments.
 
     local[p, q] += |Z| sum_{m, n} mom[m, n] a_{m+p} a_{n+q} Z^-(m+p) conj(Z)^-(n+q), with
@@ -308,8 +315,9 @@ def _m2l(loc_re, loc_im, m_re, m_im, zx, zy, order, a_coef, work):  # pragma: no
             loc_im[p, q] += r * (s_re[p, q] * pi + s_im[p, q] * pr)
 
 
-@_jit(fastmath={'reassoc'}, **_OPTIONS)
-def _p2p(xs, ys, a0, a1, b0, b1, ux, uy, phi):  # pragma: no cover - compiled
+@jit(fastmath={'reassoc'}, **OPTIONS)
+def _p2p(xs: np.ndarray, ys: np.ndarray, a0: int, a1: int, b0: int, b1: int, ux: np.ndarray,
+         uy: np.ndarray, phi: np.ndarray) -> None:  # pragma: no cover - compiled
     """Add the exact sums of unit vectors and distances of sources b0:b1 to targets a0:a1."""
     for i in range(a0, a1):
         xi = xs[i]
@@ -331,9 +339,12 @@ def _p2p(xs, ys, a0, a1, b0, b1, ux, uy, phi):  # pragma: no cover - compiled
         phi[i] += sd
 
 
-@_jit(**_OPTIONS)
-def _traverse_task(task, xs, ys, start, stop, first, count, cx, cy, radius, m_re, m_im,
-                   theta, order, a_coef, ux, uy, phi, loc_re, loc_im):  # pragma: no cover
+@jit(**OPTIONS)
+def _traverse_task(task: int, xs: np.ndarray, ys: np.ndarray, start: np.ndarray, stop: np.ndarray,
+                   first: np.ndarray, count: np.ndarray, cx: np.ndarray, cy: np.ndarray,
+                   radius: np.ndarray, m_re: np.ndarray, m_im: np.ndarray, theta: float,
+                   order: int, a_coef: np.ndarray, ux: np.ndarray, uy: np.ndarray, phi: np.ndarray,
+                   loc_re: np.ndarray, loc_im: np.ndarray) -> None:  # pragma: no cover
     """Dual-tree traversal of one task: the subtree of `task` against the whole tree.
 
     Cells are split (the larger one) until a pair meets the opening criterion (M2L into
@@ -378,18 +389,24 @@ def _traverse_task(task, xs, ys, start, stop, first, count, cx, cy, radius, m_re
                 top += 1
 
 
-@_jit(**_OPTIONS)
-def _traverse(tasks, xs, ys, start, stop, first, count, cx, cy, radius, m_re, m_im, theta,
-              order, a_coef, ux, uy, phi, loc_re, loc_im):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _traverse(tasks: np.ndarray, xs: np.ndarray, ys: np.ndarray, start: np.ndarray,
+              stop: np.ndarray, first: np.ndarray, count: np.ndarray, cx: np.ndarray,
+              cy: np.ndarray, radius: np.ndarray, m_re: np.ndarray, m_im: np.ndarray, theta: float,
+              order: int, a_coef: np.ndarray, ux: np.ndarray, uy: np.ndarray, phi: np.ndarray,
+              loc_re: np.ndarray, loc_im: np.ndarray) -> None:  # pragma: no cover - compiled
     """Run `_traverse_task` for each of the given tasks (the GIL is released meanwhile)."""
     for t in range(tasks.size):
         _traverse_task(tasks[t], xs, ys, start, stop, first, count, cx, cy, radius, m_re,
                        m_im, theta, order, a_coef, ux, uy, phi, loc_re, loc_im)
 
 
-@_jit(**_OPTIONS)
-def _downward(xs, ys, start, stop, first, count, levels, cx, cy, loc_re, loc_im, order,
-              inv_fact, ux, uy, phi):  # pragma: no cover - compiled
+@jit(**OPTIONS)
+def _downward(xs: np.ndarray, ys: np.ndarray, start: np.ndarray, stop: np.ndarray,
+              first: np.ndarray, count: np.ndarray, levels: np.ndarray, cx: np.ndarray,
+              cy: np.ndarray, loc_re: np.ndarray, loc_im: np.ndarray, order: int,
+              inv_fact: np.ndarray, ux: np.ndarray, uy: np.ndarray,
+              phi: np.ndarray) -> None:  # pragma: no cover - compiled
     """Shift every local expansion down to the leaves (L2L), evaluate it at their robots.
 
     With the stored local L_pq (the expansion is sum L_pq xi^p conj(xi)^q / (p! q!)), a

@@ -18,11 +18,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from swarm_core.laws import collision_avoidance_law, plain_law
+from swarm_core.laws import collision_avoidance_law, finish, LawResult, plain_law
 from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.predictive import predictive_law
 from swarm_core.sa import sa_modes
-from swarm_core.strategies import (decide, SHIELDED, STRATEGIES, STRATEGY_DESCRIPTIONS,
+from swarm_core.shield import shield
+from swarm_core.strategies import (decide, get_strategy, markdown_table, needs_target, register,
+                                   REGISTRY, shield_applies, STRATEGIES, Strategy, unregister,
                                    validate_strategy)
 
 P = SwarmParams()
@@ -30,12 +32,110 @@ POSES = np.array([[0.0, 0.0, 0.1], [0.3, 0.1, 2.0], [-0.2, 0.4, -1.0], [0.5, -0.
 TARGET = np.array([1.0, -0.5])
 
 
+BUILT_IN = {  # name: (shielded, needs_target, has_v)
+    'clf': (False, False, True), 'clf_ca': (True, False, True), 'clf_track': (True, True, True),
+    'clf_predictive': (True, False, True), 'sa': (False, False, False)}
+
+
 def test_registry():
-    assert STRATEGIES == ('clf', 'clf_ca', 'clf_track', 'clf_predictive', 'sa')
-    assert set(STRATEGY_DESCRIPTIONS) == set(STRATEGIES)
+    assert list(STRATEGIES) == list(REGISTRY) == list(BUILT_IN)
+    for name, (shielded, target, has_v) in BUILT_IN.items():
+        record = get_strategy(name)
+        assert (record.name, record.shielded, record.needs_target, record.has_v) == \
+            (name, shielded, target, has_v)
+        assert record.description and '\n' not in record.description
+        assert needs_target(name) is target
     assert validate_strategy('sa') == 'sa'
     with pytest.raises(SwarmClfError, match='strategy'):
         validate_strategy('pso')
+    # Readers of recorded names: an unknown or missing strategy shows no target.
+    assert not needs_target('pso') and not needs_target(None)
+    with pytest.raises(TypeError):
+        REGISTRY['pso'] = REGISTRY['sa']
+
+
+def test_has_v_is_what_decide_returns():
+    for name in STRATEGIES:
+        res = decide(name, POSES, P, TARGET)
+        assert bool(np.isfinite(res.v)) is get_strategy(name).has_v, name
+        assert bool(np.isfinite(res.g).all()) is get_strategy(name).has_v, name
+        assert bool(np.isnan(res.v_dot)) is not get_strategy(name).has_v, name
+
+
+def test_the_core_owns_the_shield_rule():
+    # True (as None) shields exactly the shielded strategies and is ignored by the others.
+    rng = np.random.default_rng(0)
+    crowded = np.column_stack([rng.uniform(-0.3, 0.3, (8, 2)), rng.uniform(-np.pi, np.pi, 8)])
+    for name in STRATEGIES:
+        record = get_strategy(name)
+        on, default = decide(name, crowded, P, TARGET, shield=True), \
+            decide(name, crowded, P, TARGET)
+        off = decide(name, crowded, P, TARGET, shield=False)
+        np.testing.assert_array_equal(on.sigma, default.sigma)
+        assert shield_applies(name, True) is shield_applies(name, None) is record.shielded
+        assert not shield_applies(name, False)
+        if record.shielded:
+            assert on.demoted.any() and not off.demoted.any(), name
+        elif record.has_v:
+            np.testing.assert_array_equal(on.sigma, off.sigma)
+            assert not on.demoted.any()
+    # The shield is ignored for 'clf' (before, shield=True shielded clf too: it would
+    # demote some of these robots).
+    law = decide('clf', crowded, P, shield=False)
+    np.testing.assert_array_equal(decide('clf', crowded, P, shield=True).sigma, law.sigma)
+    assert shield(crowded, law.sigma, P, priority=law.g).demoted.any()
+    box = (-1.0, 1.0, -1.0, 1.0)
+    decide('clf_ca', crowded, P, shield=True, bounds=box)
+    with pytest.raises(SwarmClfError, match='only with the shield'):
+        decide('clf', crowded, P, shield=True, bounds=box)
+
+
+def _throwaway_law(poses, params, target, *, kernel, obstacles, margins):
+    """Mode 1 for the even robots, g = -1 there; V = target x (to see the target)."""
+    n = poses.shape[-2]
+    g = np.where(np.arange(n) % 2 == 0, -1.0, 1.0)
+    return finish(g, float(target[0]), g < 0)
+
+
+def test_a_strategy_registered_at_run_time_is_decided_and_listed():
+    record = Strategy('h1_throwaway', _throwaway_law, shielded=False, needs_target=True,
+                      has_v=True, description='a throwaway of the registry test')
+    try:
+        assert register(record) is record
+        assert 'h1_throwaway' in STRATEGIES and STRATEGIES[-1] == 'h1_throwaway'
+        assert validate_strategy('h1_throwaway') == 'h1_throwaway'
+        res = decide('h1_throwaway', POSES, P, TARGET)
+        assert isinstance(res, LawResult)
+        assert res.sigma.tolist() == [True, False, True, False] and res.v == 1.0
+        assert res.v_dot == -2.0
+        with pytest.raises(SwarmClfError, match="target.*'h1_throwaway'"):
+            decide('h1_throwaway', POSES, P)
+        assert '| `h1_throwaway` | no | yes | yes | a throwaway of the registry test |' in \
+            markdown_table().splitlines()
+        with pytest.raises(SwarmClfError, match='not registered yet'):
+            register(record)
+    finally:
+        unregister('h1_throwaway')
+    assert 'h1_throwaway' not in STRATEGIES and list(STRATEGIES) == list(BUILT_IN)
+    with pytest.raises(SwarmClfError, match='strategy'):
+        decide('h1_throwaway', POSES, P, TARGET)
+
+
+@pytest.mark.parametrize('name', ['', 'Clf', 'clf+comp', '1clf', 'clf ca', None])
+def test_bad_names_are_refused(name):
+    with pytest.raises(SwarmClfError, match='strategy name'):
+        register(Strategy(name, _throwaway_law, shielded=False,
+                          needs_target=False, has_v=True, description='bad'))
+    assert list(STRATEGIES) == list(BUILT_IN)
+
+
+def test_a_law_must_be_callable_and_a_record_a_strategy():
+    with pytest.raises(SwarmClfError, match='law'):
+        register(Strategy('h1_bad', None, shielded=False,
+                          needs_target=False, has_v=True, description='bad'))
+    with pytest.raises(SwarmClfError, match='Strategy'):
+        register('h1_bad')
+    assert 'h1_bad' not in STRATEGIES
 
 
 def test_each_strategy_dispatches_to_its_law():
@@ -53,7 +153,7 @@ def test_each_strategy_dispatches_to_its_law():
     np.testing.assert_array_equal(shielded.g, law.g)
     np.testing.assert_array_equal(decide('clf_predictive', POSES, P, shield=False).sigma,
                                   law.sigma)
-    assert 'clf_predictive' in SHIELDED
+    assert get_strategy('clf_predictive').shielded
 
 
 def test_sa_has_no_lyapunov_function():

@@ -34,18 +34,16 @@ import sys
 import numpy as np
 from swarm_core.dynamics import step
 from swarm_core.initial import random_poses
+from swarm_kinematic_sim.specs import NODE_NAME, SPECS
 from swarm_ros.node_main import run_node
 from swarm_ros.plant import PlantNode
-from swarm_ros.wiring import node_specs
-
-NODE_NAME = 'simulator_node'
 
 
 class SimulatorNode(PlantNode):
     """Integrates the swarm and publishes poses; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
-        super().__init__(NODE_NAME, node_specs(NODE_NAME), **kwargs)
+        super().__init__(NODE_NAME, SPECS, **kwargs)
         self.start()
         v = self._values
         self.get_logger().info(
@@ -70,7 +68,7 @@ class SimulatorNode(PlantNode):
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_kinematic_sim simulator_node``."""
     return run_node(SimulatorNode, package='swarm_kinematic_sim', name=NODE_NAME,
-                    doc=__doc__, specs=node_specs(NODE_NAME), args=args)
+                    doc=__doc__, specs=SPECS, args=args)
 
 
 if __name__ == '__main__':

@@ -54,32 +54,37 @@ import json
 import os
 import sys
 import time
+from typing import Callable
 
 from geometry_msgs.msg import PoseArray, PoseStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
+from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.subscription import Subscription
 from std_msgs.msg import Bool, String
-from swarm_analysis.bag_io import BagError, BagWriteError, BagWriter
-from swarm_core.clocked import clocked_poses, LatestPoses, SentBits
+from swarm_analysis.bag_errors import BagError, BagWriteError
+from swarm_analysis.bag_writer import BagWriter
+from swarm_core.clocked import clocked_poses, SentBits
 from swarm_core.completeness import completeness, RunExtent, StepTally
 from swarm_core.geometry import poses_from_fields
 from swarm_core.health import Level
 from swarm_core.metrics import compute_metrics
 from swarm_core.packing import delta_star
-from swarm_core.pose_sets import Offer, PoseCollector, StampGuard
+from swarm_core.pose_sets import Offer, StampGuard
 from swarm_interfaces.msg import ModeFrame, SwarmMetrics, SwitchingString
+from swarm_recorder.specs import node_specs
 from swarm_ros import topics
-from swarm_ros.batched import decode_mode_frame, pose_array_header, pose_array_rows
+from swarm_ros.batched import decode_mode_frame, pose_array_header
 from swarm_ros.cdr import decode_pose
 from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.messages import ns_from_time, time_from_ns
+from swarm_ros.node_base import SwarmNode
 from swarm_ros.node_main import run_node
+from swarm_ros.pose_intake import PoseIntake
 from swarm_ros.qos import DATA_QOS, INFO_QOS, rosbag2_offered_qos
-from swarm_ros.ros_params import declare, install_guard
 from swarm_ros.transport import pose_subscription
-from swarm_ros.wiring import node_specs, robot_params
+from swarm_ros.wiring import robot_params
 from visualization_msgs.msg import MarkerArray
 
 NODE_NAME = 'metrics_node'
@@ -89,6 +94,8 @@ MAX_PENDING = 256
 
 #: Wall time the recorder holds messages back, at most, until the run record is complete.
 HOLD_S = 2.0
+#: At most this long after a signal, once the plant finished, to complete the bag [s].
+LINGER_S = 4.0
 
 #: Poses (robots x stamps) the recorder keeps for decisions still to come, at most.
 ROW_BUDGET = 200_000
@@ -97,21 +104,20 @@ ROW_BUDGET = 200_000
 RESUME_WINDOW_S = 3.0
 
 
-class MetricsNode(Node):
+class MetricsNode(SwarmNode):
     """Metrics and recorder; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__(NODE_NAME, **kwargs)
-        self._specs = node_specs(NODE_NAME)
-        self._values = declare(self, self._specs)
-        self._apply(self._values)
-        install_guard(self, self._specs, self._values, self._apply)
-        v = self._values
-        n = self.num_robots = v['num_robots']
-        prefix = topics.check_prefix(v['robot_prefix'])
+        v = self.take_parameters(node_specs(NODE_NAME))
+        n, prefix = self.num_robots, self.prefix
         self.delta_star = delta_star(n)
-        self.collector = PoseCollector(
-            n, v['pose_timeout'], max_ahead_ns=int(round(v['max_stamp_jump'] * 1e9)))
+        transport = v['transport']
+        self._pose_class, qos, decode = pose_subscription(v)
+        #: Poses in: joined, or (decide_on clock) the latest of each robot; an undecodable
+        #: one is recorded as it came and left out, without a warning (the controller warns).
+        self.poses_in = PoseIntake(self, v, decode, verb=None)
+        self.collector = self.poses_in.collector
         self._foreign_info = False
         #: Runs begun after the first (a restarted simulator), each in a bag of its own.
         self.runs = 0
@@ -121,7 +127,7 @@ class MetricsNode(Node):
         #: Topics with one message per step: True where the message carries its stamp.
         self._per_step: dict[str, bool] = {}
         self.last_metrics: SwarmMetrics | None = None
-        self._recorded: list[tuple[str, str, object]] = []
+        self._recorded: list[tuple[str, str, QoSProfile]] = []
         self._early: dict[int, tuple[SwitchingString, float]] = {}
         self._went_back: dict[int, tuple[int, bytes, np.ndarray]] = {}
         self._pending_info: bytes | None = None
@@ -129,9 +135,9 @@ class MetricsNode(Node):
         self._resumed_at: float | None = None
         self._reset_run()
         self._metrics_pub = self.create_publisher(SwarmMetrics, topics.METRICS_TOPIC, DATA_QOS)
-        self.bag = None
-        self.bag_path = None
-        self._bag_base = None
+        self.bag: BagWriter | None = None
+        self.bag_path: str | None = None
+        self._bag_base: str | None = None
         self._metrics_name = self.resolve_topic_name(topics.METRICS_TOPIC)
         self._recorded.append((self._metrics_name, topics.METRICS_TYPE, DATA_QOS))
         if v['record']:
@@ -140,13 +146,10 @@ class MetricsNode(Node):
                 time.strftime('run_%Y%m%d_%H%M%S')
             self._bag_base = os.path.join(v['bag_dir'], name)
             self._open_bag(self._bag_base)
-        self._subs = []
-        transport = v['transport']
-        self._pose_class, qos, self._decode = pose_subscription(v)
-        self.clocked = v['decide_on'] == 'clock'
+        self._subs: list[Subscription] = []
+        self.clocked = self.poses_in.clocked
         # A clock ahead of this node's by more than max_pose_age is not "fresh".
-        self.latest = LatestPoses(n, max_ahead_ns=min(
-            self.collector.max_ahead_ns, int(round(v['max_pose_age'] * 1e9))))
+        self.latest = self.poses_in.latest
         self.sent = SentBits(n)
         # The plant's description first: discovery announces this reader before the pose
         # readers that a lockstep plant waits for, so the run's id is not lost.
@@ -248,7 +251,7 @@ class MetricsNode(Node):
         self._reset_run()
         # Decisions that arrived stamped before the last run's newest step belong here.
         self._strings, self._early = self._early, {}
-        if recording:
+        if recording and self._bag_base is not None:  # a base is set where one records
             self._open_bag(self._bag_base)
         self.get_logger().info(
             f'new run: {why}' + (f'; {old} closed, recording to {self.bag_path}'
@@ -333,6 +336,8 @@ class MetricsNode(Node):
         else:
             t_ns = max(0, stamp)
             self.last_stamp_ns = max(self.last_stamp_ns, t_ns)
+        if self.bag is None:  # pragma: no cover - only a recorder with a bag records
+            return
         try:
             self.bag.write(topic, t_ns, data)
         except BagWriteError as exc:
@@ -361,18 +366,16 @@ class MetricsNode(Node):
         for entry in held:
             self._record(*entry)
 
-    def _on_pose(self, index: int):
-        def handler(data: bytes) -> int:
+    def _on_pose(self, index: int) -> Callable[[bytes], int | None]:
+        def handler(data: bytes) -> int | None:
             self._pose_arrived()
-            try:
-                stamp_ns, row = self._decode(data)
-            except ValueError:
+            decoded = self.poses_in.pose(index, data)
+            if decoded is None:
                 return None  # recorded as received (at the newest stamp); the controller warns
+            stamp_ns, row = decoded
+            fate, _closed = self.poses_in.offer(index, stamp_ns, row)
             if self.clocked:
-                fate = self.latest.offer(index, stamp_ns, poses_from_fields(row[None])[0],
-                                         self.get_clock().now().nanoseconds)
                 return None if fate is Offer.FUTURE else stamp_ns
-            fate, _closed = self.collector.offer(index, stamp_ns, row, time.monotonic())
             if fate is Offer.BACKWARDS:
                 self._went_back[index] = (stamp_ns, bytes(data), row)
             elif fate is Offer.RESTART:
@@ -397,18 +400,14 @@ class MetricsNode(Node):
     def _on_pose_frame(self, data: bytes) -> int | None:
         """Join a PoseArray's valid poses; return its stamp (None: from the future)."""
         self._pose_arrived()
-        try:
-            stamp_ns, rows, robots = pose_array_rows(data, self.num_robots)
-        except ValueError:
+        decoded = self.poses_in.frame(data)
+        if decoded is None:
             # Recorded as received; judged from its header only (the controller warns).
             return pose_array_header(data)[0]
+        stamp_ns, rows, robots = decoded
+        fates, _closed = self.poses_in.offer_frame(robots, stamp_ns, rows)
         if self.clocked:
-            now_ns = self.get_clock().now().nanoseconds
-            poses = poses_from_fields(rows)
-            fates = [self.latest.offer(i, stamp_ns, p, now_ns)
-                     for i, p in zip(robots.tolist(), poses)]
             return None if Offer.FUTURE in fates else stamp_ns
-        fates, _closed = self.collector.offer_frame(robots, stamp_ns, rows, time.monotonic())
         if Offer.RESTART in fates:
             self._new_run(f'the poses went back to stamp {stamp_ns} ns')
         for i, fate, row in zip(robots.tolist(), fates, rows):
@@ -528,6 +527,8 @@ class MetricsNode(Node):
         if extent is None or extent.final_step is None:
             return
         expected = extent.expected_steps
+        if expected is None:  # pragma: no cover - final_step + 1 at least
+            return
         tallies = [self._tallies.get(topic) for topic in self._per_step]
         now = time.monotonic()
         if all(t is not None and t.count >= expected for t in tallies):
@@ -572,7 +573,7 @@ class MetricsNode(Node):
         if extent.published is not None:
             return True  # the plant said it finished
         first = extent.first_stamp_ns
-        if first is None:
+        if first is None or extent.final_step is None:
             return False
         last_ns = first + extent.final_step * extent.period_ns
         if any(t is not None and t.stamped and t.last_ns is not None
@@ -581,12 +582,27 @@ class MetricsNode(Node):
         return not extent.lockstep and \
             self.get_clock().now().nanoseconds >= last_ns + extent.period_ns
 
+    def linger_after_signal(self) -> float:
+        """Return how long to go on after SIGINT or SIGTERM before closing the bag [s].
+
+        Once the plant said it finished, a signal (a launch that shuts down when the
+        plant exits) must not cut what the recorder has yet to work through: it goes on
+        until the bag is complete, at most LINGER_S (launch escalates to SIGTERM after
+        5 s) and end_timeout. Otherwise 0: the bag closes at once.
+        """
+        extent = self.extent
+        if self.done or extent is None or extent.published is None:
+            return 0.0
+        return min(LINGER_S, self._values['end_timeout'])
+
     def waiting_for(self) -> str:
         """Return, in words, which steps of which topics the recorder still waits for."""
         extent = self.extent
         if extent is None or extent.final_step is None:
             return 'recording (no end of the run known: no simulator_info with final_step)'
         expected = extent.expected_steps
+        if expected is None:  # pragma: no cover - final_step + 1 at least
+            return 'recording'
         short = [(topic, self._tallies[topic].count if topic in self._tallies else 0)
                  for topic in self._per_step]
         short = [(t, c) for t, c in short if c < expected]
@@ -771,7 +787,7 @@ class MetricsNode(Node):
             try:
                 self._release()
                 self.bag.update_run_info({'completeness': record})
-                failed = self.bag.failed
+                failed: str | bool | None = self.bag.failed
                 self.bag.close()
             except BagWriteError as exc:
                 self._write_failed(exc)

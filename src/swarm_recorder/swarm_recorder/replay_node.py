@@ -15,7 +15,7 @@
 """replay_node: publish a recorded bag back onto the graph at its recorded timing.
 
 The bag is read with rosbags (a cut bag is recovered as far as it can be read, see
-`bag_io`), and every message is republished as the raw CDR bytes it was recorded with
+`bag_reader`), and every message is republished as the raw CDR bytes it was recorded with
 (``publisher.publish(bytes)``), so subscribers receive exactly the recorded messages, in
 the recorded order, with their original header stamps. Message ``k`` of a pass goes out
 ``(t_k - t_start) / rate`` seconds (steady clock) after the pass started, where ``t_k`` is
@@ -44,15 +44,15 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rclpy.task import Future
-from swarm_analysis.bag_io import iter_raw_messages
+from swarm_analysis.bag_reader import iter_raw_messages
 from swarm_recorder.replay_schedule import (build_schedule, Player, ReplayError,
                                             select_topics)
+from swarm_recorder.specs import node_specs
 from swarm_ros import topics as topic_names
 from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.node_main import run_node
 from swarm_ros.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
 from swarm_ros.ros_params import declare
-from swarm_ros.wiring import node_specs
 
 __all__ = ['DRAIN_S', 'LATE_S', 'ReplayNode', 'main', 'message_class', 'qos_for_topic']
 
@@ -122,7 +122,7 @@ class ReplayNode(Node):
 
         Raises:
             ReplayError: Bad options or no replayable topic.
-            swarm_analysis.bag_io.BagError: The bag cannot be read at all.
+            swarm_analysis.bag_errors.BagError: The bag cannot be read at all.
             rclpy.exceptions.ParameterException: A value of the wrong type or out of
                 its range (InvalidParameterValueException).
 

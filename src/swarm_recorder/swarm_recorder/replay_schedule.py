@@ -30,7 +30,8 @@ import re
 from typing import Sequence
 
 import numpy as np
-from swarm_analysis.bag_io import RawMessage, RUN_INFO_TOPIC
+from swarm_analysis.bag_metadata import RUN_INFO_TOPIC
+from swarm_analysis.bag_reader import RawMessage
 from swarm_core.params import SwarmClfError
 
 __all__ = [

@@ -32,9 +32,10 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from swarm_analysis.bag_io import iter_raw_messages, RawMessage, RUN_INFO_TOPIC
+from swarm_analysis.bag_metadata import RUN_INFO_TOPIC
+from swarm_analysis.bag_reader import iter_raw_messages, RawMessage
 from swarm_analysis.synthetic import shared_typestore, T_NS, write_run
-from swarm_recorder import replay_node, replay_schedule
+from swarm_recorder import replay_node, replay_schedule, specs
 from swarm_recorder.replay_schedule import (build_schedule, Player, ReplayError,
                                             select_topics)
 from swarm_ros import topics, wiring
@@ -155,8 +156,8 @@ def test_the_schedule_module_loads_no_ros():
 
 
 def test_the_schedule_rate_limit_is_the_parameter_range():
-    spec = wiring.node_specs('replay_node')['rate']
-    assert replay_schedule.MAX_RATE == wiring.MAX_REPLAY_RATE == spec.high
+    spec = specs.node_specs('replay_node')['rate']
+    assert replay_schedule.MAX_RATE == specs.MAX_REPLAY_RATE == spec.high
     build_schedule(_msgs([0, 1]), rate=spec.low)
     build_schedule(_msgs([0, 1]), rate=spec.high)
 
@@ -345,7 +346,7 @@ def test_main_help_lists_every_parameter(capsys):
     out = capsys.readouterr().out
     assert out.startswith('usage: ros2 run swarm_recorder replay_node [--ros-args')
     assert 'publish a recorded bag back onto the graph' in out
-    for name, spec in wiring.node_specs('replay_node').items():
+    for name, spec in specs.node_specs('replay_node').items():
         assert f'\n  {name} = ' in out and spec.description in out
     assert 'rate = 1.0 range [0.001, 1000] (read-only)' in out
 

@@ -35,7 +35,7 @@ Random initial poses are uniform in the Robotarium arena, [-1.6, 1.6] x [-1, 1] 
 least d_bar apart and ``arena_margin`` from the edges; or ``initial_poses``. The robot
 model's ``integrator`` should be ``euler``, as rps integrates, so that the controller's
 model (and its collision shield) is the plant's; T must be rps's 0.033 s. The parameters
-are `swarm_ros.wiring.node_specs` ``('robotarium_plant')``: the robot model (read-only)
+are `swarm_robotarium.specs.SPECS`: the robot model (read-only), the plant protocol's
 and ``ROBOTARIUM_SPECS``.
 """
 
@@ -47,11 +47,9 @@ import sys
 import numpy as np
 from swarm_core.params import SwarmClfError
 from swarm_robotarium.rps_plant import ARENA, ERROR_KINDS, ErrorCounts, initial_poses, RpsPlant
+from swarm_robotarium.specs import NODE_NAME, SPECS
 from swarm_ros.node_main import run_node
 from swarm_ros.plant import PlantNode
-from swarm_ros.wiring import node_specs
-
-NODE_NAME = 'robotarium_plant'
 
 #: rps's period [s] (RobotariumABC.time_step).
 RPS_TIME_STEP = 0.033
@@ -67,7 +65,7 @@ class RobotariumPlantNode(PlantNode):
 
     def __init__(self, **kwargs) -> None:
         """Declare the parameters, start rps at the initial poses and the protocol."""
-        super().__init__(NODE_NAME, node_specs(NODE_NAME), **kwargs)
+        super().__init__(NODE_NAME, SPECS, **kwargs)
         v = self._values
         if not math.isclose(self.params.T, RPS_TIME_STEP, rel_tol=0.0, abs_tol=1e-12):
             raise SwarmClfError('T', self.params.T,
@@ -160,7 +158,7 @@ class RobotariumPlantNode(PlantNode):
 def main(args=None) -> int:
     """Entry point of ``ros2 run swarm_robotarium robotarium_plant``."""
     return run_node(RobotariumPlantNode, package='swarm_robotarium', name=NODE_NAME,
-                    doc=__doc__, specs=node_specs(NODE_NAME), args=args)
+                    doc=__doc__, specs=SPECS, args=args)
 
 
 if __name__ == '__main__':

@@ -34,6 +34,7 @@ from swarm_core.geometry import poses_from_fields, transmit_poses
 from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.strategies import decide
 from swarm_interfaces.msg import SwitchingString
+from swarm_robotarium import specs as plant_specs
 from swarm_robotarium.plant_node import main, RobotariumPlantNode
 from swarm_robotarium.rps_plant import BARRIERS, initial_poses, MIN_SAFETY_RADIUS, RpsPlant
 from swarm_ros import topics, wiring
@@ -218,12 +219,14 @@ def test_realtime_mode_steps_on_the_wall_clock():
 
 
 def test_the_wiring_offers_what_rps_takes():
-    specs = wiring.node_specs('robotarium_plant')
+    specs = plant_specs.SPECS
     assert tuple(specs['barrier_certificate'].choices) == BARRIERS
     assert specs['safety_radius'].low == specs['safety_radius'].default == MIN_SAFETY_RADIUS
     # The robot model is read-only, as in the simulator.
     assert all(specs[name].read_only for name in wiring.ROBOT_SPECS)
-    assert wiring.PACKAGES['robotarium_plant'] == 'swarm_robotarium'
+    assert plant_specs.PLANT.package == 'swarm_robotarium'
+    assert plant_specs.PLANT.name == 'robotarium_plant'
+    assert plant_specs.BARRIER_CERTIFICATES == BARRIERS
 
 
 def test_bad_parameters_stop_the_node(capsys):

@@ -38,17 +38,17 @@ from geometry_msgs.msg import Twist, TwistStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.node import Node
 from std_msgs.msg import Bool
 from swarm_core.health import Level
 from swarm_core.params import SwarmClfError
+from swarm_robots.specs import node_specs
 from swarm_robots.twist import commands, twist_table
 from swarm_ros import topics
 from swarm_ros.diagnostics import NodeHealth
+from swarm_ros.node_base import SwarmNode
 from swarm_ros.node_main import run_node
 from swarm_ros.qos import COMMAND_QOS, DATA_QOS
-from swarm_ros.ros_params import declare, install_guard
-from swarm_ros.wiring import node_specs, robot_params
+from swarm_ros.wiring import robot_params
 
 NODE_NAME = 'cmd_vel_adapter'
 
@@ -92,7 +92,7 @@ def command_table(values: dict) -> np.ndarray:
                        max_omega=values['max_angular_speed'], mode=values['limit_mode'])
 
 
-class CmdVelAdapter(Node):
+class CmdVelAdapter(SwarmNode):
     """Mode bits to velocity commands; see the module docstring."""
 
     def __init__(self, **kwargs) -> None:
@@ -106,12 +106,8 @@ class CmdVelAdapter(Node):
             raise
 
     def _setup(self) -> None:
-        self._values = declare(self, node_specs(NODE_NAME))
-        self._apply(self._values)
-        install_guard(self, node_specs(NODE_NAME), self._values, self._apply)
-        v = self._values
-        n = v['num_robots']
-        prefix = topics.check_prefix(v['robot_prefix'])
+        v = self.take_parameters(node_specs(NODE_NAME))
+        n, prefix = self.num_robots, self.prefix
         self._msg_type = MESSAGE_TYPES[v['message_type']]
         self.modes = np.zeros(n, dtype=bool)
         self.last_bit = np.full(n, np.nan)
@@ -186,10 +182,10 @@ class CmdVelAdapter(Node):
             self.get_logger().info(f'robots {back.tolist()} have mode bits again')
         self._lost = (self._lost | (self._live & ~live)) & ~live
         self._live = live
-        lost = int(np.count_nonzero(self._lost))
+        lost_count = int(np.count_nonzero(self._lost))
         self.health.note('robots without a bit', int(np.count_nonzero(~live)),
-                         Level.WARN if lost else Level.OK,
-                         f'{lost} robots lost their mode bits (zero twist)')
+                         Level.WARN if lost_count else Level.OK,
+                         f'{lost_count} robots lost their mode bits (zero twist)')
         for i, (v, omega) in enumerate(twists):
             self._send(i, v, omega)
 

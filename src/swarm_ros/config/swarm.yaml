@@ -2,7 +2,10 @@
 #   ros2 run <package> <node> --ros-args --params-file <this file> [-p name:=value ...]
 # (installed as share/swarm_ros/config/swarm.yaml). Defaults: Table 1 of the paper
 # (ICINCO 2022), SI units. test/test_parameter_file.py checks that this file lists every
-# parameter each node declares, with the default of src/swarm_ros/swarm_ros/wiring.py.
+# parameter each node declares, with the default of its package's table (<package>.specs;
+# the shared ones in swarm_ros/wiring.py). A plant is any package of the entry-point group
+# swarm_clf.plants; it may have a section here (as simulator_node and robotarium_plant do)
+# or run on its table's defaults.
 # The node sections are /**/<node> so the file applies in any namespace (-r __ns:=/lab1).
 # The shared /** section comes last: a plain -p name:=value lands in it, and rclpy applies
 # matching sections in file order, so the -p wins over a node section only from there.
@@ -38,12 +41,48 @@
     barrier_certificate: none  # none | unicycle | unicycle_with_boundary (rps)
     safety_radius: 0.12  # barrier certificate [m]; rps refuses less
 
+# MuJoCo physics as the plant (swarm_mujoco): every physical constant, most of them guesses.
+/**/mujoco_plant:
+  ros__parameters:
+    seed: 1
+    initial_poses: []   # [x0, y0, theta0, x1, ...] [m, m, rad]; empty: random poses from seed
+    arena_width: 3.2    # Robotarium arena [m]
+    arena_height: 2.0   # [m]
+    physics_timestep: 0.002 # largest MuJoCo step [s]; T is cut into ceil(T / it) equal steps
+    body_height: 0.03       # robot disc [m] (guess)
+    body_mass: 0.25         # disc with casters [kg] (guess)
+    wheel_radius: 0.016     # [m] (guess: rps's GRITSbot wheel)
+    wheel_width: 0.006      # [m] (guess)
+    wheel_mass: 0.01        # one wheel [kg] (guess)
+    wheel_friction: 0.8     # wheel-floor, slips beyond it [-] (guess)
+    wheel_armature: 1.0e-05 # at a wheel hinge [kg m^2] (guess; keeps the servo stable)
+    wheel_damping: 1.0e-06  # wheel hinge [N m s/rad] (guess)
+    servo_gain: 0.02        # wheel velocity servo kv [N m s/rad] (guess)
+    max_torque: 0.05        # wheel servo [N m] (guess)
+    max_wheel_speed: 25.0   # set point limit [rad/s] (guess)
+    max_wheel_accel: 0.0    # set point slew limit [rad/s^2]; 0 = none
+    caster_radius: 0.008    # front and back spheres [m] (guess)
+    caster_offset: 0.035    # from the centre along the heading [m] (guess)
+    caster_friction: 0.005  # caster-floor [-] (guess)
+    body_friction: 0.3      # disc-disc [-] (guess)
+    command_input: modes    # modes | cmd_vel (TwistStamped <prefix>_<i>/cmd_vel)
+    pose_latency: 0         # poses published this many periods late [periods]
+    pose_noise_xy: 0.0      # bound of uniform noise on x and y [m] (seeded)
+    pose_noise_theta: 0.0   # bound of uniform noise on theta [rad] (seeded)
+    timing_mode: lockstep  # lockstep | realtime
+    duration: 40.0      # simulated seconds, then the node exits [s]; 0 = forever
+    wait_for: [controller_node, metrics_node]  # lockstep: matched by name before step 0
+    start_timeout: 60.0  # lockstep: then name the missing nodes and exit 1 [s]; 0 = forever
+    start_delay: 0.25   # after discovery matched, before step 0 [s]
+    resend_period: 0.5  # [s]
+    bit_deadline: 1     # realtime: no bit within this many periods -> mode 0 [periods]
+
 /**/controller_node:
   ros__parameters:
-    strategy: clf_ca    # clf | clf_ca | clf_track | clf_predictive | sa
+    strategy: clf_ca    # a strategy of swarm_core.strategies (README's strategy table)
     target_x: 0.0       # clf_track target [m]
     target_y: 0.0
-    shield: true        # collision shield for clf_ca and clf_track; false: the paper's law
+    shield: true        # collision shield of the shielded strategies; false: the exact law
     pose_timeout: 0.2   # [s]
     max_stamp_jump: 10.0  # [s]
     wait_for: []        # lockstep: readers of the first decision, e.g. [metrics_node]

@@ -37,7 +37,7 @@ import fcntl
 import os
 from pathlib import Path
 import sys
-from typing import Sequence
+from typing import Any, Sequence
 
 __all__ = [
     'DOMAIN_PORT_GAIN', 'DomainLease', 'FIRST_DOMAIN', 'LAST_DOMAIN', 'LOCK_DIR',
@@ -101,7 +101,7 @@ class DomainLease:
         """Return the lease itself."""
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, *exc: object) -> None:
         """Release the lease."""
         self.release()
 
@@ -217,7 +217,8 @@ def is_held(domain_id: int, *, lock_dir: Path | str | None = None) -> bool:
     return False
 
 
-def hold_process_domain(*, keep_caller: bool = True, **kwargs) -> DomainLease | None:
+def hold_process_domain(*, keep_caller: bool = True,
+                        **kwargs: Any) -> DomainLease | None:
     """Hold a domain for the rest of this process and export it as ROS_DOMAIN_ID.
 
     Args:

@@ -17,10 +17,11 @@
 from __future__ import annotations
 
 from rclpy.context import Context
+from rclpy.executors import Executor
 from rclpy.experimental import EventsExecutor
 
 
-def make_executor(context: Context | None = None) -> EventsExecutor:
+def make_executor(context: Context | None = None) -> Executor:
     """Return the executor of the swarm nodes: rclpy's EventsExecutor.
 
     A lockstep run of the graph takes about half the wall time it takes on the

@@ -22,8 +22,10 @@ line naming what was wrong (exit status 2). SIGINT and SIGTERM stop it in every 
   half-built node; if the start-up is stuck in a call that does not return, it exits
   `STARTUP_EXIT_S` after the signal anyway;
 - while it runs, the node stops after the callback in progress, and its ``close()`` (if
-  it has one, e.g. the recorder's bag) runs before the node is destroyed; a second
-  signal interrupts a callback that does not return;
+  it has one, e.g. the recorder's bag) runs before the node is destroyed; a node with a
+  ``linger_after_signal()`` first goes on for the seconds it returns, until it is done
+  (the recorder, once its plant finished, to complete the bag); a second signal
+  interrupts a callback that does not return, or that lingering;
 - while it closes, a second signal exits at once.
 
 After ``close()`` the DDS teardown gets `TEARDOWN_S` (`SIGNAL_TEARDOWN_S` once a signal
@@ -235,7 +237,8 @@ def _run(make_node: Callable[[], Node], name: str, args: Sequence[str] | None,
     code = 0
     try:
         try:
-            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+            rclpy.init(args=None if args is None else list(args),
+                       signal_handler_options=SignalHandlerOptions.NO)
         except Exception as exc:  # noqa: BLE001 - e.g. a bad --params-file: say it, no trace
             print(f'{name}: cannot start ROS: {exc}', file=sys.stderr)
             return 2
@@ -245,6 +248,14 @@ def _run(make_node: Callable[[], Node], name: str, args: Sequence[str] | None,
         signals.started()
         while rclpy.ok() and not signals.received and not getattr(node, 'done', False):
             executor.spin_once(timeout_sec=0.1)
+        # A node with work that must not be cut (a recorder whose plant finished, stopped
+        # by a launch that shuts down when the plant exits) finishes it first; a second
+        # signal still stops it at once.
+        linger = getattr(node, 'linger_after_signal', None)
+        if signals.received and linger is not None:
+            end = time.monotonic() + linger()
+            while rclpy.ok() and not getattr(node, 'done', False) and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.1)
     except StopRequested as stop:
         signals.interrupted(stop)
     except ExternalShutdownException:

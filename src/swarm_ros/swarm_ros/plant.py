@@ -45,20 +45,25 @@ what a complete bag holds and never counts from the first message it happened to
 A subclass gives the physics: `advance` (hold the modes for one period, return the new
 poses), `random_initial_poses`, what it adds to the run's description (`extra_info`) and,
 optionally, what it reports at the end (`finish`). It calls `start` at the end of its
-``__init__``. Its parameters are one `Spec` table (`swarm_ros.wiring.node_specs`): the
-shared robot model, read-only, plus its own.
+``__init__``. Its parameters are one `Spec` table (`swarm_ros.wiring.plant_specs` of its
+own): the shared robot model, read-only, the protocol's (`PLANT_SPECS`), plus its own.
+Its package declares it in the entry-point group ``swarm_clf.plants``
+(`swarm_ros.plant_registry`), which is how the runners find it.
 """
 
 from __future__ import annotations
 
 import json
 import time
+from typing import Any
 import uuid
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
-from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.subscription import Subscription
+from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import String
 from swarm_core.health import Level
@@ -68,8 +73,9 @@ from swarm_interfaces.msg import SwitchingString
 from swarm_ros import topics
 from swarm_ros.diagnostics import NodeHealth
 from swarm_ros.messages import ns_from_time, time_from_ns
+from swarm_ros.node_base import SwarmNode
 from swarm_ros.qos import CLOCK_QOS, DATA_QOS, INFO_QOS
-from swarm_ros.ros_params import declare, install_guard, Spec
+from swarm_ros.ros_params import Spec
 from swarm_ros.transport import ModeInput, PoseOutput
 from swarm_ros.wiring import robot_params
 
@@ -82,7 +88,7 @@ STEP_STAMPS_KEPT = 64
 FINAL_INFO_ACK_S = 2.0
 
 
-class PlantNode(Node):
+class PlantNode(SwarmNode):
     """The protocol of a plant node; see the module docstring.
 
     Attributes:
@@ -98,7 +104,7 @@ class PlantNode(Node):
 
     """
 
-    def __init__(self, node_name: str, specs: dict[str, Spec], **kwargs) -> None:
+    def __init__(self, node_name: str, specs: dict[str, Spec], **kwargs: Any) -> None:
         """Declare `specs`, set up the poses of step 0 and the topics of the protocol.
 
         Raises:
@@ -106,13 +112,8 @@ class PlantNode(Node):
 
         """
         super().__init__(node_name, **kwargs)
-        self._specs = specs
-        self._values = declare(self, specs)
-        self.params = robot_params(self._values)
-        install_guard(self, specs, self._values, self._apply)
-        v = self._values
-        n = v['num_robots']
-        prefix = topics.check_prefix(v['robot_prefix'])
+        v = self.take_parameters(specs)
+        n, prefix = self.num_robots, self.prefix
         self.initial_poses = self._initial_poses(n)
         self.poses = self.initial_poses.copy()
         self.lockstep = v['timing_mode'] == 'lockstep'
@@ -133,8 +134,8 @@ class PlantNode(Node):
         transport = v['transport']
         self._poses_out = PoseOutput(self, n, prefix, transport)
         self._modes_in = ModeInput(self, n, prefix, transport, self._on_bit, self._on_frame)
-        self._string_bits = None
-        self._string_sub = None
+        self._string_bits: np.ndarray | None = None
+        self._string_sub: Subscription | None = None
         if self.lockstep and not self._modes_in.from_frame:
             self._string_sub = self.create_subscription(
                 SwitchingString, topics.SWITCHING_STRING_TOPIC, self._string_callback,
@@ -143,9 +144,9 @@ class PlantNode(Node):
         self._clock_pub = (self.create_publisher(ClockMsg, topics.CLOCK_TOPIC, CLOCK_QOS)
                            if self.lockstep else None)
         self._info_pub = self.create_publisher(String, topics.SIMULATOR_INFO_TOPIC, INFO_QOS)
-        self._last_publish = None
-        self._ready_since = None
-        self._timer = None
+        self._last_publish: float | None = None
+        self._ready_since: float | None = None
+        self._timer: Timer | None = None
         self._step_stamps: dict[int, int] = {}
         self._wait_text = ''
         self._wait_said = 0.0
@@ -178,7 +179,7 @@ class PlantNode(Node):
         """Hold `modes` (bool (N,)) over step k, for one period T; return the poses after it."""
         raise NotImplementedError
 
-    def extra_info(self) -> dict:
+    def extra_info(self) -> dict[str, Any]:
         """Return what the plant adds to the run's description (JSON-serialisable)."""
         return {}
 
@@ -189,7 +190,7 @@ class PlantNode(Node):
 
     # -- the protocol -------------------------------------------------------------------
 
-    def info(self) -> dict:
+    def info(self) -> dict[str, Any]:
         """Return what a recorder stores about this run (JSON-serialisable)."""
         v = self._values
         return {
@@ -216,7 +217,7 @@ class PlantNode(Node):
         duration = self._values['duration']
         return None if duration <= 0 else int(round(duration / self.params.T))
 
-    def _apply(self, candidate: dict) -> None:
+    def _apply(self, candidate: dict[str, Any]) -> None:
         self.params = robot_params(candidate)
 
     def _initial_poses(self, n: int) -> np.ndarray:
@@ -280,7 +281,7 @@ class PlantNode(Node):
             self._advance()
 
     def _publish_step(self) -> None:
-        if self.lockstep:
+        if self._clock_pub is not None:  # lockstep
             # Simulated time k T, on /clock for every node with use_sim_time.
             t_ns = self.k * self.period_ns
             self._clock_pub.publish(ClockMsg(clock=time_from_ns(t_ns)))
@@ -311,7 +312,8 @@ class PlantNode(Node):
             return
         if self.final_step is not None and self.k >= self.final_step:
             self.done = True
-            self._timer.cancel()
+            if self._timer is not None:
+                self._timer.cancel()
             self.health.idle(True)
             self.finish()
             self.publish_info()  # finished, with the steps published
@@ -368,9 +370,9 @@ class PlantNode(Node):
                 self._publish_step()
             return
         if time.monotonic() - self._last_publish > self._values['resend_period']:
-            missing = np.flatnonzero(~self._answered).tolist()
+            unanswered = np.flatnonzero(~self._answered).tolist()
             self.get_logger().warn(
-                f'step {self.k}: no mode bit yet from robots {missing}; publishing again',
+                f'step {self.k}: no mode bit yet from robots {unanswered}; publishing again',
                 throttle_duration_sec=5.0)
             self._publish_step()
 
@@ -389,8 +391,9 @@ class PlantNode(Node):
         missing: list[str] = []
         own_subs = self._modes_in.subscriptions + (
             [self._string_sub] if self._string_sub is not None else [])
-        topics_needed = ([(p, 'read') for p in self._poses_out.graph_publishers]
-                         + [(s, 'be on') for s in own_subs])
+        topics_needed: list[tuple[Publisher | Subscription, str]] = (
+            [(p, 'read') for p in self._poses_out.graph_publishers]
+            + [(s, 'be on') for s in own_subs])
         for endpoint, verb in topics_needed:
             topic = endpoint.topic_name
             readers = self.get_subscriptions_info_by_topic(topic)
@@ -399,7 +402,7 @@ class PlantNode(Node):
             absent = [name for name in wanted if (ns, name) not in on_topic]
             if absent:
                 missing.append(f'{", ".join(absent)} to {verb} {topic}')
-            if verb == 'read':
+            if isinstance(endpoint, Publisher):  # verb 'read'
                 if endpoint.get_subscription_count() < len(readers):
                     missing.append(f'discovery to match all {len(readers)} readers of {topic}')
             else:

@@ -16,6 +16,7 @@
 
 from __future__ import annotations
 
+from rclpy.duration import Duration
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 #: Poses, mode bits, switching strings and metrics, for publishers and subscribers alike.
@@ -80,7 +81,7 @@ def rosbag2_offered_qos(profile: QoSProfile) -> str:
     lifespan, liveliness, liveliness_lease_duration and avoid_ros_namespace_conventions;
     policies as their lowercase names (rclpy's ``short_key``), durations as {sec, nsec}.
     """
-    def duration(value) -> str:
+    def duration(value: Duration) -> str:
         sec, nsec = divmod(int(value.nanoseconds), 1_000_000_000)
         return f'{{sec: {sec}, nsec: {nsec}}}'
 

@@ -14,7 +14,8 @@
 
 """Declare, read and guard ROS parameters from their `Spec` tables (thin glue).
 
-The tables themselves (which node takes which parameter) are in `swarm_ros.wiring`.
+The tables themselves are in each node's package (``<package>.specs``), the shared ones
+in `swarm_ros.wiring`.
 Ranges go into each ParameterDescriptor, so rclpy refuses an out-of-range value; the
 rules across parameters (e.g. d_min < d_bar) are the core validator's, which each node
 runs at start-up and, through `install_guard`, on every runtime change.
@@ -79,8 +80,11 @@ def descriptor(name: str, spec: Spec) -> ParameterDescriptor:
         desc.additional_constraints = spec.rule
     if spec.low is not None or spec.high is not None:
         if isinstance(spec.default, int) and not isinstance(spec.default, bool):
+            # A missing bound is int64's end (ParameterValue's integer_value is int64).
+            low_int = -2 ** 63 if spec.low is None else int(spec.low)
+            high_int = 2 ** 63 - 1 if spec.high is None else int(spec.high)
             desc.integer_range = [IntegerRange(
-                from_value=int(spec.low), to_value=int(spec.high), step=1)]
+                from_value=low_int, to_value=high_int, step=1)]
         elif isinstance(spec.default, float):
             low = -math.inf if spec.low is None else spec.low
             high = math.inf if spec.high is None else spec.high

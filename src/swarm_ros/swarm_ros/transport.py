@@ -31,12 +31,14 @@ the graph itself runs on the frames.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
 from geometry_msgs.msg import PoseArray, PoseStamped
 import numpy as np
 from rclpy.node import Node
+from rclpy.publisher import Publisher
 from rclpy.qos import QoSProfile
+from rclpy.subscription import Subscription
 from std_msgs.msg import Bool
 from swarm_core.params import SwarmClfError
 from swarm_interfaces.msg import ModeFrame
@@ -50,6 +52,13 @@ __all__ = ['ModeInput', 'ModeOutput', 'PoseOutput', 'pose_subscription', 'subscr
            'take_queued']
 
 
+def _for_robot(callback: Callable[[int, Any], None], i: int) -> Callable[[Any], None]:
+    """Return a subscription callback that hands its message to `callback` as robot i's."""
+    def robot_message(msg: Any) -> None:
+        callback(i, msg)
+    return robot_message
+
+
 class PoseOutput:
     """A plant's pose publishers: one per robot and/or the PoseArray frame."""
 
@@ -61,7 +70,7 @@ class PoseOutput:
                        if topics.batched(transport) else None)
 
     @property
-    def graph_publishers(self) -> list:
+    def graph_publishers(self) -> list[Publisher]:
         """Return the publishers the graph's own nodes read: the frame if there is one."""
         return [self._frame] if self._frame is not None else self._robots
 
@@ -95,7 +104,8 @@ class ModeInput:
         else:
             self.subscriptions = [node.create_subscription(
                 Bool, topics.mode_topic(i, prefix),
-                lambda msg, i=i: on_bit(i, bool(msg.data)), qos) for i in range(n)]
+                _for_robot(lambda j, msg: on_bit(j, bool(msg.data)), i), qos)
+                for i in range(n)]
 
     def _frame(self, data: bytes) -> None:
         try:
@@ -109,7 +119,8 @@ class ModeInput:
         self._on_frame(stamp_ns, bits)
 
 
-def pose_subscription(values: Mapping[str, Any]) -> tuple[type, QoSProfile, Callable]:
+def pose_subscription(values: Mapping[str, Any]) -> tuple[
+        type, QoSProfile, Callable[[bytes | bytearray | memoryview], tuple[int, np.ndarray]]]:
     """Return (message class, QoS profile, row decoder) of a node's pose parameters.
 
     From pose_type (PoseStamped or nav_msgs Odometry), pose_qos (reliable or sensor) and
@@ -135,7 +146,8 @@ def pose_subscription(values: Mapping[str, Any]) -> tuple[type, QoSProfile, Call
 
 def subscribe_poses(node: Node, n: int, prefix: str, transport: str,
                     on_pose: Callable[[int, bytes], None], on_frame: Callable[[bytes], None],
-                    qos: QoSProfile = DATA_QOS, msg_class: type = PoseStamped) -> list:
+                    qos: QoSProfile = DATA_QOS,
+                    msg_class: type = PoseStamped) -> list[Subscription]:
     """Subscribe raw to the poses of `transport`; return the subscriptions.
 
     Per robot with per_robot, the frame only with batched and both (with both the
@@ -148,7 +160,7 @@ def subscribe_poses(node: Node, n: int, prefix: str, transport: str,
     subs = []
     if not topics.batched(transport):
         subs += [node.create_subscription(msg_class, topics.pose_topic(i, prefix),
-                                          lambda data, i=i: on_pose(i, data), qos, raw=True)
+                                          _for_robot(on_pose, i), qos, raw=True)
                  for i in range(n)]
     if topics.batched(transport):
         subs.append(node.create_subscription(PoseArray, topics.POSES_TOPIC, on_frame, qos,
@@ -167,11 +179,11 @@ class ModeOutput:
                        if topics.batched(transport) else None)
 
     @property
-    def publishers(self) -> list:
+    def publishers(self) -> list[Publisher]:
         """Return every publisher: per robot, then the frame (if any)."""
         return self._robots + ([self._frame] if self._frame is not None else [])
 
-    def publish(self, modes, t_ns: int) -> None:
+    def publish(self, modes: np.ndarray | Sequence[bool], t_ns: int) -> None:
         """Publish the bits `modes` (N,) of the decision stamped `t_ns`."""
         for pub, bit in zip(self._robots, modes):
             pub.publish(Bool(data=bool(bit)))
@@ -179,7 +191,7 @@ class ModeOutput:
             self._frame.publish(encode_mode_frame(np.asarray(modes, dtype=bool), t_ns))
 
 
-def take_queued(subscription, limit: int = 10_000) -> list:
+def take_queued(subscription: Subscription, limit: int = 10_000) -> list[Any]:
     """Take what is queued on `subscription` now, oldest first (raw bytes if it is raw).
 
     rclpy hands a callback one message at a time, so a node that fell behind (a stall, a
@@ -187,7 +199,7 @@ def take_queued(subscription, limit: int = 10_000) -> list:
     this a callback sees everything already waiting and can act on the newest only. At
     most `limit` messages are taken.
     """
-    taken = []
+    taken: list[Any] = []
     with subscription.handle:
         while len(taken) < limit:
             entry = subscription.handle.take_message(subscription.msg_type, subscription.raw)

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Tests of bag_io: the writer, the bag layout, and reading good, cut and bad bags."""
+"""Tests of the bag writer, the bag layout, and reading good, cut and bad bags."""
 
 from __future__ import annotations
 
@@ -32,8 +32,12 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
-from swarm_analysis import bag_io
-from swarm_analysis.bag_io import BagError, BagWriter, iter_raw_messages, read_run
+from swarm_analysis.bag_errors import BagError
+from swarm_analysis.bag_metadata import (BAG_FORMAT, CUSTOM_DATA_KEY, FORMAT_KEY,
+                                         RUN_INFO_TOPIC, RUN_INFO_TYPE)
+from swarm_analysis.bag_reader import iter_bag_topics, iter_raw_messages
+from swarm_analysis.bag_writer import BagWriter, DEFAULT_CHUNK_PERIOD_NS
+from swarm_analysis.run_data import read_run
 from swarm_analysis.synthetic import shared_typestore as typestore, T_NS, write_run
 from swarm_ros import topics
 import yaml
@@ -120,10 +124,10 @@ def test_round_trip_of_every_topic(tmp_path):
     run = write_run(tmp_path / 'run', n=3, steps=10, use_core=False, stale_robot=2)
     read, warnings = iter_raw_messages(run.path)
     assert warnings == ()
-    assert read[0].topic == bag_io.RUN_INFO_TOPIC
+    assert read[0].topic == RUN_INFO_TOPIC
     got = _by_topic((m.topic, m.t_ns, m.data) for m in read[1:])
     assert got == _by_topic(run.messages)
-    types = dict(bag_io.iter_bag_topics(read))
+    types = dict(iter_bag_topics(read))
     assert types[topics.qualify(topics.pose_topic(0))] == topics.POSE_TYPE
     assert types[topics.qualify(topics.METRICS_TOPIC)] == topics.METRICS_TYPE
 
@@ -150,7 +154,7 @@ def test_round_trip_of_every_topic(tmp_path):
     assert met.strategy == ('clf_ca',) * 10
     assert data.mode_counts == {0: 10, 1: 10, 2: 10}
     assert data.topic_counts[topics.CLOCK_TOPIC] == 10
-    assert data.topic_counts[bag_io.RUN_INFO_TOPIC] == 1
+    assert data.topic_counts[RUN_INFO_TOPIC] == 1
 
 
 def test_run_info_in_metadata_and_as_first_message(tmp_path):
@@ -159,14 +163,14 @@ def test_run_info_in_metadata_and_as_first_message(tmp_path):
     run = write_run(tmp_path / 'run', n=3, steps=3, use_core=False, run_info=info)
     meta = yaml.safe_load((run.path / 'metadata.yaml').read_text())
     custom = meta['rosbag2_bagfile_information']['custom_data']
-    assert json.loads(custom[bag_io.CUSTOM_DATA_KEY]) == info
-    assert custom[bag_io.FORMAT_KEY] == bag_io.BAG_FORMAT
+    assert json.loads(custom[CUSTOM_DATA_KEY]) == info
+    assert custom[FORMAT_KEY] == BAG_FORMAT
     read, _ = iter_raw_messages(run.path)
     first = read[0]
-    assert first.topic == bag_io.RUN_INFO_TOPIC
+    assert first.topic == RUN_INFO_TOPIC
     assert first.t_ns == run.messages[0][1]  # the time of the first recorded message
     ts = typestore()
-    assert json.loads(ts.deserialize_cdr(first.data, bag_io.RUN_INFO_TYPE).data) == info
+    assert json.loads(ts.deserialize_cdr(first.data, RUN_INFO_TYPE).data) == info
 
 
 @pytest.mark.parametrize('later,warned', [
@@ -190,7 +194,7 @@ def test_start_time_and_a_bag_with_only_its_run_info(tmp_path):
                    start_time_ns=5) as bag:
         assert bag.messages_flushed == 1
     read, _ = iter_raw_messages(tmp_path / 'a')
-    assert [(m.topic, m.t_ns) for m in read] == [(bag_io.RUN_INFO_TOPIC, 5)]
+    assert [(m.topic, m.t_ns) for m in read] == [(RUN_INFO_TOPIC, 5)]
     with pytest.raises(BagError, match=r'a: the bag holds no messages besides its run'):
         read_run(tmp_path / 'a')
 
@@ -228,7 +232,7 @@ def test_writer_refuses_bad_use(tmp_path):
     assert bag.closed and bag.messages_written == 2 and bag.messages_flushed == 2
     with pytest.raises(BagError, match='closed'):
         bag.write('/m', 11, raw)
-    assert bag.topics == {bag_io.RUN_INFO_TOPIC: bag_io.RUN_INFO_TYPE, '/m': topics.MODE_TYPE}
+    assert bag.topics == {RUN_INFO_TOPIC: RUN_INFO_TYPE, '/m': topics.MODE_TYPE}
 
 
 def test_small_chunks_reach_the_disk_while_writing(tmp_path):
@@ -349,7 +353,7 @@ def test_metadata_yaml_is_rosbag2_version_9(tmp_path):
     assert doc['message_count'] == 4
     counts = {t['topic_metadata']['name']: t['message_count']
               for t in doc['topics_with_message_count']}
-    assert counts == {bag_io.RUN_INFO_TOPIC: 1, '/a': 2, '/b': 1}
+    assert counts == {RUN_INFO_TOPIC: 1, '/a': 2, '/b': 1}
     ts = typestore()
     for topic in doc['topics_with_message_count']:
         meta_topic = topic['topic_metadata']
@@ -361,8 +365,8 @@ def test_metadata_yaml_is_rosbag2_version_9(tmp_path):
     assert doc['files'] == [{'path': 'bag.mcap',
                              'starting_time': {'nanoseconds_since_epoch': 3 * 10**9},
                              'duration': {'nanoseconds': 6 * 10**9}, 'message_count': 4}]
-    assert json.loads(doc['custom_data'][bag_io.CUSTOM_DATA_KEY]) == {**info, 'seed': 4}
-    assert doc['custom_data'][bag_io.FORMAT_KEY] == bag_io.BAG_FORMAT
+    assert json.loads(doc['custom_data'][CUSTOM_DATA_KEY]) == {**info, 'seed': 4}
+    assert doc['custom_data'][FORMAT_KEY] == BAG_FORMAT
     assert doc['ros_distro'] == 'jazzy'
     with _mcap(tmp_path / 'bag').open('rb') as f:
         records = [m for m in make_reader(f).iter_metadata() if m.name == 'rosbag2']
@@ -370,7 +374,7 @@ def test_metadata_yaml_is_rosbag2_version_9(tmp_path):
     assert yaml.safe_load(records[0].metadata['serialized_metadata']) == doc
     read, _ = iter_raw_messages(tmp_path / 'bag')
     assert [(m.topic, m.t_ns) for m in read] == [
-        ('/b', 3 * 10**9), (bag_io.RUN_INFO_TOPIC, 7 * 10**9), ('/a', 7 * 10**9),
+        ('/b', 3 * 10**9), (RUN_INFO_TOPIC, 7 * 10**9), ('/a', 7 * 10**9),
         ('/a', 9 * 10**9)]
 
 
@@ -407,8 +411,7 @@ def test_offered_qos_profiles_are_recorded_per_topic(tmp_path):
 
 def test_sigkilled_writer_bag_is_read_up_to_its_last_chunk(tmp_path):
     path = tmp_path / 'killed'
-    helper = Path(__file__).with_name('bag_helpers.py')
-    proc = subprocess.Popen([sys.executable, str(helper), str(path), '60'],
+    proc = subprocess.Popen([sys.executable, '-m', 'swarm_analysis.synthetic', str(path), '60'],
                             stdout=subprocess.PIPE, text=True)
     try:
         line = proc.stdout.readline().split()
@@ -437,10 +440,9 @@ def test_sigkilled_writer_bag_is_read_up_to_its_last_chunk(tmp_path):
 def test_a_sigkilled_writer_loses_at_most_one_chunk_period_of_log_time(tmp_path):
     # Chunks too big to fill: only the 1 s period sends them to disk.
     path = tmp_path / 'killed'
-    helper = Path(__file__).with_name('bag_helpers.py')
     steps = 300  # 9.9 s of log time at T = 33 ms
-    proc = subprocess.Popen([sys.executable, str(helper), str(path), str(steps),
-                             str(10**9)], stdout=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, '-m', 'swarm_analysis.synthetic', str(path),
+                             str(steps), str(10**9)], stdout=subprocess.PIPE, text=True)
     try:
         line = proc.stdout.readline().split()
     finally:
@@ -451,7 +453,7 @@ def test_a_sigkilled_writer_loses_at_most_one_chunk_period_of_log_time(tmp_path)
     assert not data.complete
     last_written = (steps - 1) * 33_000_000
     lost = last_written - int(data.pose_stamps_ns[-1])
-    assert 0 < lost <= bag_io.DEFAULT_CHUNK_PERIOD_NS + 33_000_000
+    assert 0 < lost <= DEFAULT_CHUNK_PERIOD_NS + 33_000_000
 
 
 @pytest.mark.parametrize('keep_metadata', [False, True])

@@ -1,0 +1,187 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""mujoco_plant: the swarm on MuJoCo physics as the plant of the swarm graph.
+
+In place of simulator_node, with its topics, its three transports and its lockstep and
+realtime protocol (`swarm_ros.plant.PlantNode`): it publishes every robot's pose and
+holds the latest bit of each robot over each period, as the wheel speeds of its mode
+(the robot model's (v_r0, v_l0) or (v_r1, v_l1)) set on the two wheel servos of a
+physical robot (`swarm_mujoco.model`: disc body, wheels that can slip, casters, torque
+limits, contacts between robots). Lockstep runs are deterministic: the same seed gives
+the same poses, bit for bit.
+
+Poses are those of the free joints, optionally as a motion-capture system gives them:
+``pose_latency`` periods late (the first steps repeat the initial poses) and with
+uniform noise bounded by ``pose_noise_xy`` and ``pose_noise_theta`` (from the seed; the
+poses of step 0 are exact). The physical contacts between robot discs (pairs, count,
+first time) are in ``/swarm/simulator_info`` under ``mujoco.contacts``: the description
+is published again when they change, at most once per simulated second, and at the end.
+
+With ``command_input`` cmd_vel, each robot's wheels follow its latest
+geometry_msgs/TwistStamped on ``<prefix>_<i>/cmd_vel`` (linear.x = v, angular.z =
+omega, as cmd_vel_adapter sends them: v_r, v_l = v +- omega d_iw / 2), so the real
+robots' path runs closed loop on the physics: controller -> cmd_vel_adapter -> physics
+-> poses. The bits still pace the protocol. In lockstep a command that arrives after the
+bit it answers acts one period late, so such runs are not bit for bit reproducible;
+realtime is the natural timing of this path.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+import sys
+from typing import Callable
+
+from geometry_msgs.msg import TwistStamped
+import numpy as np
+from swarm_core.initial import random_poses
+from swarm_mujoco.model import MujocoSwarm, Physics
+from swarm_mujoco.specs import NODE_NAME, PHYSICS, SPECS
+from swarm_ros import topics
+from swarm_ros.node_main import run_node
+from swarm_ros.plant import PlantNode
+from swarm_ros.qos import COMMAND_QOS
+
+#: Stream of the seed's generator that draws the pose noise (the initial poses use the
+#: seed itself).
+NOISE_STREAM = 1
+
+
+def cmd_vel_topic(index: int, prefix: str = topics.DEFAULT_PREFIX) -> str:
+    """Return robot `index`'s velocity command topic, ``<prefix>_<i>/cmd_vel``."""
+    return f'{topics.mode_topic(index, prefix).rsplit("/", 1)[0]}/cmd_vel'
+
+
+class MujocoPlantNode(PlantNode):
+    """The swarm on MuJoCo as the plant; see the module docstring.
+
+    Attributes:
+        physics: The pure plant (`swarm_mujoco.model.MujocoSwarm`).
+        true_poses: (N, 3) poses of the physics at step k (what `poses` would be without
+            latency and noise).
+
+    """
+
+    def __init__(self, **kwargs) -> None:
+        """Declare the parameters, build the physics at the initial poses, start."""
+        super().__init__(NODE_NAME, SPECS, **kwargs)
+        v = self._values
+        phys = Physics(**{name: float(v[name]) for name in PHYSICS})
+        self.physics = MujocoSwarm(self.poses, self.params, phys)
+        self.true_poses = self.physics.poses
+        self._late: deque[np.ndarray] = deque(
+            [self.true_poses] * int(v['pose_latency']), maxlen=int(v['pose_latency']) or None)
+        self._noise = np.random.default_rng([int(v['seed']), NOISE_STREAM])
+        self._reported = self.physics.contacts.count
+        self._reported_at = 0
+        #: command_input cmd_vel: each robot's latest (v [m/s], omega [rad/s]).
+        self.commands = np.zeros((self.physics.n, 2))
+        if v['command_input'] == 'cmd_vel':
+            prefix = topics.check_prefix(v['robot_prefix'])
+            for i in range(self.physics.n):
+                self.create_subscription(TwistStamped, cmd_vel_topic(i, prefix),
+                                         self._command(i), COMMAND_QOS)
+        top = max(abs(self.params.v_r0), abs(self.params.v_l0), abs(self.params.v_r1),
+                  abs(self.params.v_l1)) / phys.wheel_radius
+        if top > phys.max_wheel_speed:
+            self.get_logger().warn(
+                f'the modes ask for {top:.4g} rad/s, beyond max_wheel_speed = '
+                f'{phys.max_wheel_speed} rad/s: the wheels are cut to it')
+        self.start()
+        self.get_logger().info(
+            f'{v["num_robots"]} robots on MuJoCo, {v["timing_mode"]}, '
+            f'{self.physics.substeps} physics steps of '
+            f'{self.physics.model.opt.timestep * 1e3:.4g} ms per period, latency '
+            f'{v["pose_latency"]} periods, noise {v["pose_noise_xy"]} m / '
+            f'{v["pose_noise_theta"]} rad, duration {v["duration"]} s')
+
+    def random_initial_poses(self, n: int) -> np.ndarray:
+        """Return poses uniform in the arena_width x arena_height rectangle, from the seed."""
+        v = self._values
+        return random_poses(n, seed=v['seed'], width=v['arena_width'],
+                            height=v['arena_height'], params=self.params)
+
+    def _command(self, index: int) -> Callable[[TwistStamped], None]:
+        def callback(msg: TwistStamped) -> None:
+            self.commands[index] = msg.twist.linear.x, msg.twist.angular.z
+        return callback
+
+    def advance(self, modes: np.ndarray) -> np.ndarray:
+        """Hold `modes` (or the commands) over one period of physics; return the poses."""
+        if self._values['command_input'] == 'cmd_vel':
+            forward, omega = self.commands[:, 0], self.commands[:, 1]
+            half = 0.5 * self.params.d_iw * omega
+            self.true_poses = self.physics.drive(forward + half, forward - half)
+        else:
+            self.true_poses = self.physics.apply(modes)
+        measured = self.true_poses
+        if self._late.maxlen:
+            measured = self._late[0]  # the physics of pose_latency periods ago
+            self._late.append(self.true_poses)
+        v = self._values
+        if v['pose_noise_xy'] > 0.0 or v['pose_noise_theta'] > 0.0:
+            bound = np.array([v['pose_noise_xy'], v['pose_noise_xy'], v['pose_noise_theta']])
+            measured = measured + self._noise.uniform(-1.0, 1.0, measured.shape) * bound
+        contacts = self.physics.contacts
+        every = max(1, int(round(1.0 / self.params.T)))
+        final = self.final_step is not None and self.k + 1 >= self.final_step
+        if contacts.count != self._reported:
+            self.get_logger().warn(
+                f'step {self.k}: {contacts.count} contacts between robots so far (pairs '
+                f'{sorted(contacts.pairs)[:5]})', throttle_duration_sec=5.0)
+        if final or (contacts.count != self._reported
+                     and self.k + 1 - self._reported_at >= every):
+            self._reported, self._reported_at = contacts.count, self.k + 1
+            self.publish_info()
+        return measured
+
+    def extra_info(self) -> dict:
+        """Return the arena, the physical constants and the contacts so far."""
+        v = self._values
+        physics = self.physics
+        return {
+            'plant': 'mujoco',
+            'arena': [v['arena_width'], v['arena_height']],
+            'mujoco': {
+                'physics': {name: v[name] for name in PHYSICS},
+                'substeps': physics.substeps,
+                'timestep': physics.model.opt.timestep,
+                'command_input': v['command_input'],
+                'pose_latency': v['pose_latency'], 'pose_noise_xy': v['pose_noise_xy'],
+                'pose_noise_theta': v['pose_noise_theta'],
+                'contacts': physics.contacts.as_dict(),
+            },
+        }
+
+    def finish(self) -> None:
+        """Log the contacts of the run."""
+        super().finish()
+        c = self.physics.contacts
+        if c.count:
+            self.get_logger().warn(
+                f'{c.count} contacts between robots ({len(c.pairs)} pairs, first at '
+                f'{c.first_time:.3f} s)')
+        else:
+            self.get_logger().info('no contact between robots')
+
+
+def main(args=None) -> int:
+    """Entry point of ``ros2 run swarm_mujoco mujoco_plant``."""
+    return run_node(MujocoPlantNode, package='swarm_mujoco', name=NODE_NAME,
+                    doc=__doc__, specs=SPECS, args=args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

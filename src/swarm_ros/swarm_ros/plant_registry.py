@@ -1,0 +1,116 @@
+# Copyright 2026 swarm_clf developers
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The plants of the graph, found through the entry-point group ``swarm_clf.plants``.
+
+A plant package declares itself in its setup.py, one entry point per plant, whose name is
+the plant's node name (its executable) and whose object is a `Plant` record::
+
+    entry_points={
+        'console_scripts': ['my_plant = my_pkg.my_plant_node:main'],
+        'swarm_clf.plants': ['my_plant = my_pkg.specs:PLANT'],
+    },
+
+The record says everything the runners (swarm_bringup's run_graph, swarm_experiment,
+make demo) and the parameter-file check need: its package and executable, its full
+parameter table, its node class (a `swarm_ros.plant.PlantNode`, imported only when a run
+asks for it) and how a graph run's values become its own parameters. Adding a plant is a
+new package and nothing else: no edit here or in swarm_bringup.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import importlib
+from importlib.metadata import entry_points
+from typing import Any, Callable, Mapping
+
+from swarm_core.params import SwarmClfError
+from swarm_ros.ros_params import Spec
+
+__all__ = ['ENTRY_POINT_GROUP', 'Plant', 'find_plant', 'plants']
+
+#: The entry-point group plant packages declare their `Plant` records in.
+ENTRY_POINT_GROUP = 'swarm_clf.plants'
+
+
+def _no_own_parameters(config: Any) -> dict[str, Any]:
+    return {}
+
+
+@dataclass(frozen=True)
+class Plant:
+    """One plant of the graph, as its package declares it.
+
+    Attributes:
+        name: Node name and executable (``ros2 run <package> <name>``), and the name of
+            its entry point and of its section of the parameter file.
+        package: The ROS package that installs the executable.
+        specs: Every parameter the node declares (`swarm_ros.wiring.plant_specs` of its
+            own table).
+        node_class: ``'module:Class'`` of its `swarm_ros.plant.PlantNode`.
+        description: One line for ``--help`` lists.
+        graph_parameters: Given a graph run (swarm_bringup.graph.GraphConfig: it reads
+            `arena`, `barrier_certificate`, `safety_radius` or whatever it needs), return
+            the values of the plant's own parameters (beyond the protocol's, which the
+            graph sets), or raise SwarmClfError for a run it cannot do.
+        integrator: The robot model's integrator that matches this plant ('euler' for a
+            plant that integrates forward Euler), the runners' default with it.
+
+    """
+
+    name: str
+    package: str
+    specs: Mapping[str, Spec]
+    node_class: str
+    description: str = ''
+    graph_parameters: Callable[[Any], Mapping[str, Any]] = _no_own_parameters
+    integrator: str = 'exact'
+
+    def load_class(self) -> type:
+        """Import and return the node class (`node_class`)."""
+        module, _, name = self.node_class.partition(':')
+        cls: type = getattr(importlib.import_module(module), name)
+        return cls
+
+
+def plants() -> dict[str, Plant]:
+    """Return every installed plant by name, in name order.
+
+    Raises:
+        TypeError: An entry point of the group is not a `Plant`, or not under its name.
+
+    """
+    found: dict[str, Plant] = {}
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        plant = point.load()
+        if not isinstance(plant, Plant) or plant.name != point.name:
+            raise TypeError(f'entry point {point.name} = {point.value} of '
+                            f'{ENTRY_POINT_GROUP} is not a Plant named {point.name!r}')
+        found[point.name] = plant
+    return dict(sorted(found.items()))
+
+
+def find_plant(name: str) -> Plant:
+    """Return the installed plant `name`.
+
+    Raises:
+        SwarmClfError: No plant of that name is installed (names the ones that are).
+
+    """
+    found = plants()
+    if name not in found:
+        raise SwarmClfError('plant', name, 'one of the installed plants (entry points '
+                            f'{ENTRY_POINT_GROUP}): ' + ', '.join(found))
+    return found[name]
