@@ -98,19 +98,21 @@ def _graph_test(job: dict) -> dict:
     """Run one lockstep test through the graph on robotarium_plant; check it on rps."""
     from swarm_bringup.lockstep import run_graph
     from swarm_core.geometry import transmit_poses
-    from swarm_core.params import SwarmParams
     from swarm_core.shield import Bounds
     from swarm_core.strategies import decide
     from swarm_robotarium.rps_plant import RpsPlant
     from swarm_bringup.graph import GraphConfig
+    from swarm_robotarium.profiles import GRITSBOT_COLLIDER, profile_params
 
-    params = SwarmParams(integrator='euler')
+    # The GRITSbot profile; the axles keep r + the collider's offset inside the arena.
+    params = profile_params('gritsbot', integrator='euler')
+    margin = params.r + GRITSBOT_COLLIDER.offset
     bounds = job['bounds']
     config = GraphConfig(num_robots=job['n'], strategy='clf_ca', seed=job['seed'],
                          duration=job['duration'], params=params, bag_dir=job['bag_dir'],
                          run_name=job['run_name'], plant='robotarium_plant',
                          barrier_certificate=job['barrier'], safety_radius=SAFETY_RADIUS,
-                         bounds=bounds, bounds_margin=params.r if bounds else 0.0)
+                         bounds=bounds, bounds_margin=margin if bounds else 0.0)
     result = run_graph(config, domain_id=_DOMAIN[0] if _DOMAIN else None, log_level='warn')
     rps = result.plant_info['rps']
     out = {'bag': result.bag_path, 'steps': result.steps, 'wall': result.wall_time,
@@ -121,7 +123,7 @@ def _graph_test(job: dict) -> dict:
         # The core, seeing what a PoseStamped carries, driving rps directly.
         from swarm_analysis.run_data import read_run
         run = read_run(out['bag'])
-        shield_bounds = Bounds(*bounds, params.r) if bounds else None
+        shield_bounds = Bounds(*bounds, margin) if bounds else None
         ref = RpsPlant(np.array(out['initial_poses']), params)
         poses, modes = [ref.poses], []
         for _ in range(out['steps']):
@@ -155,11 +157,11 @@ def _bag_errors(bag: str) -> dict | None:
 
 
 def _submission_test(job: dict) -> dict:
-    from swarm_robotarium.rps_plant import initial_poses
-    from swarm_robotarium.submission import MAIN_SCRIPT, submission_params, write_submission
+    from swarm_robotarium.submission import (MAIN_SCRIPT, submission_params, submission_poses,
+                                             write_submission)
 
     params = submission_params()
-    poses0 = initial_poses(job['n'], seed=job['seed'], params=params, margin=params.r)
+    poses0 = submission_poses(job['n'], seed=job['seed'], params=params)
     with tempfile.TemporaryDirectory() as folder:
         write_submission(folder, poses0, duration=job['duration'], show_figure=False)
         start = time.perf_counter()
@@ -315,8 +317,8 @@ def report(groups: dict, tests: int, duration: float, wall: float, command: str,
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    from swarm_core.params import SwarmParams
-    params = SwarmParams(integrator='euler')
+    from swarm_robotarium.profiles import profile_params
+    params = profile_params('gritsbot', integrator='euler')
     start = time.perf_counter()
     load_start = os.getloadavg()
     width = len(str(args.tests - 1))

@@ -59,21 +59,22 @@ from typing import Callable
 from geometry_msgs.msg import PoseArray, PoseStamped
 import numpy as np
 from rclpy.clock import Clock, ClockType
-from rclpy.qos import QoSProfile
 from rclpy.serialization import deserialize_message, serialize_message
 from rclpy.subscription import Subscription
 from std_msgs.msg import Bool, String
-from swarm_analysis.bag_errors import BagError, BagWriteError
 from swarm_analysis.bag_writer import BagWriter
 from swarm_core.clocked import clocked_poses, SentBits
-from swarm_core.completeness import completeness, RunExtent, StepTally
+from swarm_core.completeness import RunExtent
 from swarm_core.geometry import poses_from_fields
 from swarm_core.health import Level
 from swarm_core.metrics import compute_metrics
 from swarm_core.packing import delta_star
 from swarm_core.pose_sets import Offer, StampGuard
 from swarm_interfaces.msg import ModeFrame, SwarmMetrics, SwitchingString
+from swarm_recorder.recording import Recording
+from swarm_recorder.run_end import extent_from_info, missed_text, PoseFlow, RunEnd
 from swarm_recorder.specs import node_specs
+from swarm_recorder.step_join import StepJoin
 from swarm_ros import topics
 from swarm_ros.batched import decode_mode_frame, pose_array_header
 from swarm_ros.cdr import decode_pose
@@ -126,26 +127,30 @@ class MetricsNode(SwarmNode):
         self.exit_code = 0
         #: Topics with one message per step: True where the message carries its stamp.
         self._per_step: dict[str, bool] = {}
+        #: A topic only the plant publishes: it is gone when that topic has no publisher.
+        self._plant_topic = self.resolve_topic_name(topics.SIMULATOR_INFO_TOPIC)
         self.last_metrics: SwarmMetrics | None = None
-        self._recorded: list[tuple[str, str, QoSProfile]] = []
-        self._early: dict[int, tuple[SwitchingString, float]] = {}
+        #: The keyed join of poses and decisions, by stamp and robot.
+        self.join: StepJoin[SwitchingString] = StepJoin(n, max_pending=MAX_PENDING,
+                                                        row_budget=ROW_BUDGET)
+        # A failed write stops recording, with one clear error; the metrics go on.
+        self.recording = Recording(self.get_logger(), lambda exc: self.health.note(
+            'recording', 'stopped', Level.ERROR, f'recording stopped: {exc}'))
         self._went_back: dict[int, tuple[int, bytes, np.ndarray]] = {}
         self._pending_info: bytes | None = None
-        self._last_pose_wall: float | None = None
-        self._resumed_at: float | None = None
+        self.pose_flow = PoseFlow(RESUME_WINDOW_S)
         self._reset_run()
         self._metrics_pub = self.create_publisher(SwarmMetrics, topics.METRICS_TOPIC, DATA_QOS)
-        self.bag: BagWriter | None = None
-        self.bag_path: str | None = None
         self._bag_base: str | None = None
         self._metrics_name = self.resolve_topic_name(topics.METRICS_TOPIC)
-        self._recorded.append((self._metrics_name, topics.METRICS_TYPE, DATA_QOS))
+        self.recording.add_topic(self._metrics_name, topics.METRICS_TYPE,
+                                 rosbag2_offered_qos(DATA_QOS))
         if v['record']:
             # A plain name: a bag never lands outside bag_dir (../x, /abs/path refused).
             name = topics.check_run_name(v['run_name']) if v['run_name'] else \
                 time.strftime('run_%Y%m%d_%H%M%S')
             self._bag_base = os.path.join(v['bag_dir'], name)
-            self._open_bag(self._bag_base)
+            self.recording.open_bag(self._bag_base, self.run_info())
         self._subs: list[Subscription] = []
         self.clocked = self.poses_in.clocked
         # A clock ahead of this node's by more than max_pose_age is not "fresh".
@@ -172,8 +177,6 @@ class MetricsNode(SwarmNode):
         self._raw(topics.SWITCHING_STRING_TOPIC, topics.SWITCHING_STRING_TYPE,
                   self._on_string, per_step=True)
         self._per_step[self._metrics_name] = True
-        #: A topic only the plant publishes: it is gone when that topic has no publisher.
-        self._plant_topic = self.resolve_topic_name(topics.SIMULATOR_INFO_TOPIC)
         if self.clocked:
             # Decisions on a clock of their own: not one per plant step.
             for topic in (self._metrics_name,
@@ -190,57 +193,41 @@ class MetricsNode(SwarmNode):
 
     def _reset_run(self) -> None:
         """Forget everything of the current run (not the pose collector)."""
-        #: Poses by stamp and robot, until the decision of that stamp is measured: a keyed
-        #: join, since a recorder out of the lockstep loop may get one robot's poses late.
-        self._rows: dict[int, dict[int, np.ndarray]] = {}
-        #: The newest stamp of each robot's poses: its topic is in order, so a robot past
-        #: a stamp will never bring that stamp's pose.
-        self._robot_newest = np.full(self.num_robots, np.iinfo(np.int64).min, dtype=np.int64)
+        self.join.next_run()
+        self.recording.next_run()
         self._strategy: str | None = None
         self._timing: str | None = None
         self._run_id: str | None = None
-        #: 'header_stamp' or 'receive_time' once the run record is complete, else None.
-        self.log_time: str | None = None
-        self._held: list[tuple[str, int | None, int, bytes]] = []
-        self._hold_since = 0.0
-        self._strings: dict[int, tuple[SwitchingString, float]] = {}
         # Decisions are guarded against the newest decision, not against the metrics
         # written: the recorder may lag the controller by many steps of simulated time.
         self._string_guard = StampGuard(self.collector.max_ahead_ns)
         self.newest_string_ns: int | None = None
-        self.last_stamp_ns = 0
         self.written_stamp_ns = -1
         self.bag_metrics = 0
-        #: The plant's run (from its description), or None while none came.
-        self.extent: RunExtent | None = None
-        self._tallies: dict[str, StepTally] = {}
-        self._end_due: float | None = None
-        self._plant_gone: float | None = None
-        self._complete_since: float | None = None
-        self._plant_seen = False
+        #: The run's extent, the tally of its per-step topics, and so its end.
+        self.run_end = RunEnd(self._per_step, self._plant_topic)
         #: The completeness record of the bag, once its run ended.
         self.completeness: dict | None = None
         self.done = False
 
-    def _open_bag(self, path: str) -> None:
-        """Record from now on to a new bag at `path`, else at the first free `path`_<k>."""
-        free, k = path, 1
-        while os.path.exists(free):
-            k += 1
-            free = f'{path}_{k}'
-        if free != path:
-            self.get_logger().warn(f'{path} exists (a bag is never overwritten): recording '
-                                   f'to {free}')
-        self.bag_path = free
-        try:
-            self.bag = BagWriter(free, run_info=self.run_info())
-            for topic, msgtype, qos in self._recorded:
-                self.bag.add_topic(topic, msgtype,
-                                   offered_qos_profiles=rosbag2_offered_qos(qos))
-        except BagError as exc:  # e.g. a full disk: no bag, but the metrics go on
-            self.get_logger().error(f'cannot record to {free}: {exc}; metrics go on being '
-                                    'published')
-            self.bag = None
+    @property
+    def bag(self) -> BagWriter | None:
+        """Return the bag of the current run, or None (not recording, or it failed)."""
+        return self.recording.bag
+
+    @property
+    def bag_path(self) -> str | None:
+        """Return where the current (or last) bag is, None when not recording."""
+        return self.recording.path
+
+    @property
+    def extent(self) -> RunExtent | None:
+        """Return the plant's run (from its description), or None while none came."""
+        return self.run_end.extent
+
+    @property
+    def _period_ns(self) -> int:
+        return int(round(self.params.T * 1e9))
 
     def _new_run(self, why: str) -> None:
         """Close the run's bag and begin the next run, in a bag of its own."""
@@ -248,11 +235,9 @@ class MetricsNode(SwarmNode):
         old = self.bag_path
         self.close(ended='a new run began')
         self.runs += 1
-        self._reset_run()
-        # Decisions that arrived stamped before the last run's newest step belong here.
-        self._strings, self._early = self._early, {}
+        self._reset_run()  # decisions stamped before the last run's newest step: this one's
         if recording and self._bag_base is not None:  # a base is set where one records
-            self._open_bag(self._bag_base)
+            self.recording.open_bag(self._bag_base, self.run_info())
         self.get_logger().info(
             f'new run: {why}' + (f'; {old} closed, recording to {self.bag_path}'
                                  if recording else ''), throttle_duration_sec=5.0)
@@ -283,13 +268,7 @@ class MetricsNode(SwarmNode):
         """
         # Recorded under the fully qualified name, as rosbag2 records (/lab1/robot_0/pose).
         name = self.resolve_topic_name(topic)
-        self._recorded.append((name, msgtype, qos))
-        if self.bag is not None:
-            try:
-                self.bag.add_topic(name, msgtype,
-                                   offered_qos_profiles=rosbag2_offered_qos(qos))
-            except BagWriteError as exc:
-                self._write_failed(exc)
+        self.recording.add_topic(name, msgtype, rosbag2_offered_qos(qos))
         msg_class = {topics.POSE_TYPE: PoseStamped, topics.MODE_TYPE: Bool,
                      'nav_msgs/msg/Odometry': self._pose_class,
                      topics.POSES_TYPE: PoseArray, topics.MODES_TYPE: ModeFrame,
@@ -308,67 +287,21 @@ class MetricsNode(SwarmNode):
                 except Exception as exc:  # noqa: BLE001 - a foreign payload must not kill us
                     self.get_logger().warn(f'undecodable message on {topic}: {exc!r}',
                                            throttle_duration_sec=2.0)
-            if per_step and (stamp is not None or handler is None) and self._tallying:
-                self._tally(name, stamp)
-            if self.bag is not None:
-                self._record(name, stamp, self.get_clock().now().nanoseconds, bytes(data))
+            if per_step and (stamp is not None or handler is None) and self.recording.tallying:
+                self.run_end.tally(name, stamp, self._period_ns)
+            self._record(name, stamp, bytes(data))
 
         self._subs.append(self.create_subscription(msg_class, topic, callback, qos, raw=True))
 
-    def _record(self, topic: str, stamp: int | None, received_ns: int, data: bytes) -> None:
-        """Write a message at its log time, or hold it until the run record is complete.
-
-        The run record (/swarm/run_info, the bag's first message) waits for the
-        simulator's description and the controller's first decision, at most HOLD_S of
-        wall time. Then every message is logged at its header stamp in lockstep (a
-        deterministic bag in simulated time; one without a header at the newest stamp
-        seen) and at its receive time otherwise, as rosbag2 logs.
-        """
-        if self.log_time is None:
-            if not self._held:
-                self._hold_since = time.monotonic()
-            self._held.append((topic, stamp, received_ns, data))
-            return
-        if self.log_time == 'receive_time':
-            t_ns = max(0, received_ns)
-        elif stamp is None:
-            t_ns = self.last_stamp_ns
-        else:
-            t_ns = max(0, stamp)
-            self.last_stamp_ns = max(self.last_stamp_ns, t_ns)
-        if self.bag is None:  # pragma: no cover - only a recorder with a bag records
-            return
-        try:
-            self.bag.write(topic, t_ns, data)
-        except BagWriteError as exc:
-            self._write_failed(exc)
-
-    @property
-    def _tallying(self) -> bool:
-        """Whether what arrives counts as recorded: not once the bag failed to write."""
-        return self.bag is None or not self.bag.failed
-
-    def _write_failed(self, exc: BagWriteError) -> None:
-        """Stop recording with one clear error; the metrics go on being published."""
-        self.health.note('recording', 'stopped', Level.ERROR, f'recording stopped: {exc}')
-        self.get_logger().error(
-            f'recording stopped: {exc}. {self.bag_path} keeps what was written up to its '
-            'last complete chunk, its metadata.yaml says why it ended, and /swarm/metrics '
-            'goes on being published')
-
-    def _release(self) -> None:
-        """Complete the run record, then write what was held."""
-        if self.bag is None or self.log_time is not None:
-            return
-        self.log_time = 'header_stamp' if self._timing == 'lockstep' else 'receive_time'
-        self.bag.update_run_info({'log_time': self.log_time})
-        held, self._held = self._held, []
-        for entry in held:
-            self._record(*entry)
+    def _record(self, topic: str, stamp: int | None, data: bytes) -> None:
+        """Record one message that came now (stamped `stamp` [ns], or None), if recording."""
+        if self.bag is not None:
+            self.recording.record(topic, stamp, self.get_clock().now().nanoseconds, data,
+                                  time.monotonic())
 
     def _on_pose(self, index: int) -> Callable[[bytes], int | None]:
         def handler(data: bytes) -> int | None:
-            self._pose_arrived()
+            self.pose_flow.arrived(time.monotonic(), self._values['pose_timeout'])
             decoded = self.poses_in.pose(index, data)
             if decoded is None:
                 return None  # recorded as received (at the newest stamp); the controller warns
@@ -383,15 +316,13 @@ class MetricsNode(SwarmNode):
                 # The poses that went back first are this run's too (also in the last bag).
                 for i, (stamp, raw, old_row) in sorted(self._went_back.items()):
                     if i != index and stamp == stamp_ns:
-                        self._store(i, stamp, old_row)
-                        if self.bag is not None:
-                            self._record(self.resolve_topic_name(
-                                topics.pose_topic(i, self._values['robot_prefix'])),
-                                stamp, self.get_clock().now().nanoseconds, raw)
+                        self.join.store(i, stamp, old_row, self.written_stamp_ns)
+                        self._record(self.resolve_topic_name(
+                            topics.pose_topic(i, self._values['robot_prefix'])), stamp, raw)
                 self._went_back = {}
             if fate not in (Offer.FUTURE, Offer.SKEWED):
                 # Also a late one (LATE, BACKWARDS to the join): its decision may wait for it.
-                self._store(index, stamp_ns, row)
+                self.join.store(index, stamp_ns, row, self.written_stamp_ns)
                 self._try_publish()
             # A pose from the future is stored at the newest stamp seen, not at its own.
             return None if fate is Offer.FUTURE else stamp_ns
@@ -399,7 +330,7 @@ class MetricsNode(SwarmNode):
 
     def _on_pose_frame(self, data: bytes) -> int | None:
         """Join a PoseArray's valid poses; return its stamp (None: from the future)."""
-        self._pose_arrived()
+        self.pose_flow.arrived(time.monotonic(), self._values['pose_timeout'])
         decoded = self.poses_in.frame(data)
         if decoded is None:
             # Recorded as received; judged from its header only (the controller warns).
@@ -412,18 +343,9 @@ class MetricsNode(SwarmNode):
             self._new_run(f'the poses went back to stamp {stamp_ns} ns')
         for i, fate, row in zip(robots.tolist(), fates, rows):
             if fate in (Offer.ACCEPTED, Offer.RESTART):
-                self._store(i, stamp_ns, row)
+                self.join.store(i, stamp_ns, row, self.written_stamp_ns)
         self._try_publish()
         return None if Offer.FUTURE in fates else stamp_ns
-
-    def _store(self, index: int, stamp_ns: int, row: np.ndarray) -> None:
-        """Keep robot `index`'s pose of `stamp_ns` until that step's decision is measured."""
-        self._robot_newest[index] = max(self._robot_newest[index], stamp_ns)
-        if stamp_ns <= self.written_stamp_ns:
-            return
-        self._rows.setdefault(stamp_ns, {})[index] = row
-        while len(self._rows) > max(MAX_PENDING, ROW_BUDGET // self.num_robots):
-            del self._rows[min(self._rows)]
 
     def _on_info(self, data: bytes) -> None:
         """Add the simulator's seed, duration and timing to the bag's metadata.
@@ -444,7 +366,7 @@ class MetricsNode(SwarmNode):
             return
         run_id = info.get('run_id')
         if run_id is not None and self._run_id not in (None, run_id):
-            if not self._poses_paused():
+            if not self.pose_flow.paused(time.monotonic(), self._values['pose_timeout']):
                 # The current run's poses still come: one message does not end a run. It
                 # is kept for when the poses themselves say that a new run began.
                 self._pending_info = data
@@ -457,130 +379,30 @@ class MetricsNode(SwarmNode):
         first = self._run_id is None
         if first:
             self._run_id = run_id
-        if self.bag is not None and (first or self.log_time is None):
+        if self.bag is not None and (first or self.recording.log_time is None):
             # Late (after the run record was written, e.g. a restarted recorder working
             # through a backlog): metadata.yaml still gets it.
             keep = ('seed', 'duration', 'timing', 'arena', 'explicit_initial_poses', 'run_id')
             self.bag.update_run_info({k: info[k] for k in keep if k in info})
-        if self.log_time is None:
+        if self.recording.log_time is None:
             self._timing = info.get('timing')
             if self._strategy is not None:
-                self._release()
-        self._take_extent(info)
-
-    def _pose_arrived(self) -> None:
-        """Note a pose's arrival: when the poses resume after a pause, a new plant may run."""
-        now = time.monotonic()
-        if self._last_pose_wall is not None and \
-                now - self._last_pose_wall > self._values['pose_timeout']:
-            self._resumed_at = now
-        self._last_pose_wall = now
-
-    def _poses_paused(self) -> bool:
-        """Whether the poses stopped, or resumed after a pause within RESUME_WINDOW_S.
-
-        A plant's new run id is taken then (a restarted plant: its description may come
-        just after its first poses); while the poses flow on without a pause, one
-        message does not end a run.
-        """
-        now = time.monotonic()
-        if self._last_pose_wall is None or \
-                now - self._last_pose_wall > self._values['pose_timeout']:
-            return True
-        return self._resumed_at is not None and now - self._resumed_at < RESUME_WINDOW_S
-
-    def _take_extent(self, info: dict) -> None:
-        """Keep the run's extent as the plant describes it (steps 0 to final_step)."""
-        try:
-            period = int(info['period_ns'])
-            final = info.get('final_step')
-            published = info.get('published')
-            first = info.get('first_stamp_ns')
-            self.extent = RunExtent(
-                period_ns=period, final_step=None if final is None else int(final),
-                first_stamp_ns=None if first is None else int(first),
-                lockstep=info.get('timing') == 'lockstep',
-                published=None if published is None else int(published))
-        except (KeyError, TypeError, ValueError):
-            return  # a plant that does not describe its extent: record until stopped
-
-    def _tally(self, topic: str, stamp_ns: int | None) -> None:
-        """Count one message of a per-step topic (at its stamp, if it has one)."""
-        tally = self._tallies.get(topic)
-        if tally is None:
-            tally = self._tallies[topic] = StepTally(int(round(self.params.T * 1e9)))
-        if stamp_ns is None:
-            tally.add_unstamped()
-        else:
-            tally.add(stamp_ns)
+                self.recording.release(self._timing)
+        extent = extent_from_info(info)
+        if extent is not None:  # else a plant that does not describe it: record until stopped
+            self.run_end.extent = extent
 
     def _check_end(self) -> None:
         """Close the bag and finish once the run's last step is in, or end_timeout after."""
-        extent = self.extent
         if self.done or not self._values['exit_at_end']:
             return
         plant_there = self.count_publishers(self._plant_topic) > 0
-        self._plant_seen |= plant_there
-        if extent is None and self._plant_seen and not plant_there:
-            self._plant_left(None)  # gone before its description reached the recorder
-            return
-        if extent is None or extent.final_step is None:
-            return
-        expected = extent.expected_steps
-        if expected is None:  # pragma: no cover - final_step + 1 at least
-            return
-        tallies = [self._tallies.get(topic) for topic in self._per_step]
-        now = time.monotonic()
-        if all(t is not None and t.count >= expected for t in tallies):
-            # Every step is in; the plant's last description (finished, the steps it
-            # published) goes into the bag too, if it comes within end_timeout.
-            if self._complete_since is None:
-                self._complete_since = now
-            if extent.published is not None or \
-                    now - self._complete_since > self._values['end_timeout']:
-                self._finish('complete')
-            return
-        if self._end_due is None and self._end_is_due(extent, tallies):
-            self._end_due = now
-        if self._end_due is not None and now - self._end_due > self._values['end_timeout']:
-            self._finish('complete')
-            return
-        self._plant_left(extent.final_step if not plant_there else -1)
-
-    def _plant_left(self, final_step: int | None) -> None:
-        """End the run once the plant is gone (killed, crashed) for end_timeout.
-
-        Args:
-            final_step: The run's last step, None if the run's description never came, or
-                -1 while the plant is there.
-
-        """
-        now = time.monotonic()
-        if final_step == -1:
-            self._plant_gone = None
-            return
-        if self._plant_gone is None:
-            self._plant_gone = now
-        elif now - self._plant_gone > self._values['end_timeout']:
-            before = 'its last step' if final_step is None else f'the last step {final_step}'
-            self.get_logger().error(
-                f'the plant left before {before}: no publisher on {self._plant_topic} for '
-                f'{self._values["end_timeout"]} s')
-            self._finish('the plant stopped before its last step')
-
-    def _end_is_due(self, extent: RunExtent, tallies: list) -> bool:
-        """Return whether the run's last step should be in by now."""
-        if extent.published is not None:
-            return True  # the plant said it finished
-        first = extent.first_stamp_ns
-        if first is None or extent.final_step is None:
-            return False
-        last_ns = first + extent.final_step * extent.period_ns
-        if any(t is not None and t.stamped and t.last_ns is not None
-               and 2 * (t.last_ns - last_ns) >= -extent.period_ns for t in tallies):
-            return True
-        return not extent.lockstep and \
-            self.get_clock().now().nanoseconds >= last_ns + extent.period_ns
+        ending = self.run_end.check(time.monotonic(), plant_there, self._values['end_timeout'],
+                                    lambda: self.get_clock().now().nanoseconds)
+        if ending is not None:
+            if ending.error is not None:
+                self.get_logger().error(ending.error)
+            self._finish(ending.ended)
 
     def linger_after_signal(self) -> float:
         """Return how long to go on after SIGINT or SIGTERM before closing the bag [s].
@@ -597,29 +419,11 @@ class MetricsNode(SwarmNode):
 
     def waiting_for(self) -> str:
         """Return, in words, which steps of which topics the recorder still waits for."""
-        extent = self.extent
-        if extent is None or extent.final_step is None:
-            return 'recording (no end of the run known: no simulator_info with final_step)'
-        expected = extent.expected_steps
-        if expected is None:  # pragma: no cover - final_step + 1 at least
-            return 'recording'
-        short = [(topic, self._tallies[topic].count if topic in self._tallies else 0)
-                 for topic in self._per_step]
-        short = [(t, c) for t, c in short if c < expected]
-        if not short:
-            return f'holding all {expected} steps'
-        text = ', '.join(f'{t} (has {c})' for t, c in short[:4])
-        return (f'waiting for steps up to {extent.final_step} of {len(short)} topics: {text}'
-                + (' ...' if len(short) > 4 else ''))
+        return self.run_end.waiting_for()
 
     def _finish(self, ended: str) -> None:
         self.close(ended=ended)
         self.done = True
-
-    def _completeness(self, ended: str) -> dict:
-        tallies = {topic: self._tallies.get(topic) or StepTally(int(round(
-            self.params.T * 1e9)), stamped=stamped) for topic, stamped in self._per_step.items()}
-        return completeness(self.extent, tallies, ended=ended)
 
     def _on_string(self, data: bytes) -> int | None:
         msg = deserialize_message(data, SwitchingString)
@@ -637,9 +441,7 @@ class MetricsNode(SwarmNode):
             return None
         elif stamp < self.written_stamp_ns:
             # Behind the metrics written: a new run's decision, before its poses said so.
-            self._early[stamp] = (msg, time.monotonic())
-            while len(self._early) > MAX_PENDING:
-                del self._early[min(self._early)]
+            self.join.hold_early(stamp, msg, msg.stale, time.monotonic())
         else:
             self.newest_string_ns = max(stamp, self.newest_string_ns or 0)
             if self.bag is not None and self._strategy is None:
@@ -647,11 +449,11 @@ class MetricsNode(SwarmNode):
                 self.bag.update_run_info({'strategy': msg.strategy})
             self._strategy = msg.strategy
             if self._timing is not None:
-                self._release()
+                self.recording.release(self._timing)
             if self.clocked:
                 self._measure_on_clock(stamp, msg)
             else:
-                self._strings[stamp] = (msg, time.monotonic())
+                self.join.decide(stamp, msg, msg.stale, time.monotonic())
                 self._try_publish()
         return stamp
 
@@ -678,29 +480,16 @@ class MetricsNode(SwarmNode):
         that came (at least two), or skipped with a warning. The metrics thus go out in
         stamp order and none is skipped because one robot's poses reached this node late.
         """
-        now = time.monotonic()
-        while self._strings:
-            stamp = min(self._strings)
-            string, since = self._strings[stamp]
-            stale = {int(i) for i in string.stale}
-            rows = self._rows.get(stamp, {})
-            decided = [i for i in range(self.num_robots) if i not in stale]
-            have = [i for i in decided if i in rows]
-            waiting = [i for i in decided if i not in rows and self._robot_newest[i] <= stamp]
-            if waiting and now - since <= self._values['pose_timeout']:
-                return
-            del self._strings[stamp]
-            for old in [s for s in self._rows if s <= stamp]:
-                del self._rows[old]
-            if len(have) < 2:
-                if len(decided) >= 2:
+        timeout = self._values['pose_timeout']
+        for step in self.join.take(time.monotonic(), timeout):
+            if step.rows is None:
+                if step.decided >= 2:
                     self.get_logger().warn(
-                        f'no poses of stamp {stamp} ns within {self._values["pose_timeout"]}'
-                        ' s after its decision: no metrics for that step',
-                        throttle_duration_sec=5.0)
+                        f'no poses of stamp {step.stamp_ns} ns within {timeout} s after its '
+                        'decision: no metrics for that step', throttle_duration_sec=5.0)
                 continue  # not a step (a lone robot, or a bad clock): nothing to measure
-            poses = poses_from_fields(np.stack([rows[i] for i in have]))
-            self.publish_metrics(stamp, np.asarray(have, dtype=np.int64), poses, string)
+            self.publish_metrics(step.stamp_ns, step.robots, poses_from_fields(step.rows),
+                                 step.decision)
 
     def _expire(self) -> None:
         """Close pose sets that waited longer than pose_timeout; drop stale waiting work.
@@ -708,17 +497,17 @@ class MetricsNode(SwarmNode):
         Also bounds what waits: at most MAX_PENDING pose sets and decisions each (a run
         without a controller never gets a decision for its poses).
         """
-        if self._held and time.monotonic() - self._hold_since > HOLD_S:
-            self._release()  # no simulator (real robots) or no controller: go on without
+        if self.recording.held_longer(time.monotonic(), HOLD_S):
+            # No simulator (real robots) or no controller: go on without.
+            self.recording.release(self._timing)
         self._check_end()
         if self.done:
             return
         self.collector.poll(time.monotonic())  # the join's own timeouts
         now = time.monotonic()
-        self._early = {s: e for s, e in self._early.items() if now - e[1] <= HOLD_S}
+        self.join.forget_early(now, HOLD_S)
         self._try_publish()  # decisions whose poses did not all come within pose_timeout
-        while len(self._strings) > max(MAX_PENDING, ROW_BUDGET // self.num_robots):
-            del self._strings[min(self._strings)]
+        self.join.bound()
 
     def publish_metrics(self, stamp_ns: int, present: np.ndarray, poses: np.ndarray,
                         decision: SwitchingString) -> None:
@@ -747,11 +536,10 @@ class MetricsNode(SwarmNode):
         data = serialize_message(msg)
         self._metrics_pub.publish(data)
         if self.bag is not None:
-            self._record(self._metrics_name, stamp_ns, self.get_clock().now().nanoseconds,
-                         data)
+            self._record(self._metrics_name, stamp_ns, data)
             self.bag_metrics += 1
-        if self._metrics_name in self._per_step and self._tallying:
-            self._tally(self._metrics_name, stamp_ns)
+        if self._metrics_name in self._per_step and self.recording.tallying:
+            self.run_end.tally(self._metrics_name, stamp_ns, self._period_ns)
         self.metrics_count += 1
         self.last_metrics = msg
         self.written_stamp_ns = stamp_ns
@@ -769,7 +557,7 @@ class MetricsNode(SwarmNode):
             return
         if self.bag is not None and self.bag.failed:
             ended = f'write failed: {self.bag.failed}'
-        record = self._completeness(ended)
+        record = self.run_end.completeness(ended, self._period_ns)
         self.completeness = record
         self.health.idle(True)
         if record['missed']:
@@ -777,37 +565,13 @@ class MetricsNode(SwarmNode):
                                  for m in record['missed'].values()))
             self.get_logger().error(
                 f'{self.bag_path or "the run"} misses steps ({record["ended"]}): '
-                + _missed_text(record))
+                + missed_text(record))
             if record['ended'] not in ('stopped', 'a new run began'):
                 self.exit_code = 1
         elif record['ended'] == 'complete':
             self.get_logger().info(
                 f'every topic holds all {record["expected_steps"]} steps of the run')
-        if self.bag is not None:
-            try:
-                self._release()
-                self.bag.update_run_info({'completeness': record})
-                failed: str | bool | None = self.bag.failed
-                self.bag.close()
-            except BagWriteError as exc:
-                self._write_failed(exc)
-                failed = True
-            if not failed:
-                self.get_logger().info(
-                    f'bag closed: {self.bag_path} ({self.bag_metrics} metrics messages)')
-            self.bag = None
-
-
-def _missed_text(record: dict, most: int = 4) -> str:
-    """Return which steps of which topics a completeness record misses, in one line."""
-    parts = []
-    for topic, miss in list(record['missed'].items())[:most]:
-        steps = ', '.join(f'{a}' if a == b else f'{a}-{b}' for a, b in miss['steps'][:3])
-        parts.append(f'{topic} {miss["recorded"]} of {miss["expected"]}'
-                     + (f' (steps {steps}{" ..." if len(miss["steps"]) > 3 else ""}'
-                        f'{", estimated" if miss["estimated"] else ""})' if steps else ''))
-    more = len(record['missed']) - most
-    return '; '.join(parts) + (f'; and {more} more topics' if more > 0 else '')
+        self.recording.close(self._timing, record, self.bag_metrics)
 
 
 def _markers_stamp(data: bytes) -> int | None:

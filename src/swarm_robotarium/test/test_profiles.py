@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import pytest
 from swarm_core.params import SwarmClfError
-from swarm_robotarium.profiles import (GRITSBOT_COLLIDER, MAX_WHEEL_VELOCITY, PROFILES,
-                                       profile_collider, profile_params, V2,
+from swarm_robotarium.profiles import (GRITSBOT_COLLIDER, MAX_WHEEL_VELOCITY,
+                                       profile_collider, profile_params, PROFILES, V2,
                                        v2_wheel_speeds, wheel_limit_excess)
 
 
