@@ -23,101 +23,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shield_cases import (check_invariant, D_SAFE, dense_poses, heading_for, hexagon, make_params,
+                          P, positions_at, R, SLACK, squeezed, STEP, substeps, swept_pairs, WHEELS,
+                          worst_distance)
 from swarm_core.dynamics import step, step_unchecked
-from swarm_core.initial import random_poses
 from swarm_core.laws import collision_avoidance_law
 from swarm_core.metrics import min_pair_distance
-from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.rollout import rollout
-from swarm_core.sa import sa_shielded
 import swarm_core.shield as shield_module
 from swarm_core.shield import DENSE_MAX_N, shield, swept_min_distance
 from swarm_core.strategies import decide
-
-P = SwarmParams()
-R = P.r
-D_SAFE = P.d_safe
-STEP = abs(P.v_t1) * P.T  # distance a mover covers in one period, 0.102 r
-#: Slack of the independent check [m]: the shield allows 1e-12 per period.
-SLACK = 1e-9
-#: Mode-1 wheel speeds covering both signs of v_t1 and omega1, a tight turn and omega1 = 0.
-WHEELS = ((-0.2, -0.14), (0.2, 0.14), (0.14, 0.2), (-0.14, -0.2), (0.2, -0.1), (-0.2, -0.2))
-
-
-def _params(integrator='exact', T=P.T, wheels=(P.v_r1, P.v_l1)):
-    return P.replace(integrator=integrator, T=T, v_r1=wheels[0], v_l1=wheels[1])
-
-
-def _heading(direction, params=P):
-    """Return the heading whose mode-1 chord over one period points along `direction`."""
-    turn = 0.0 if params.integrator == 'euler' else 0.5 * params.omega1 * params.T
-    return direction - turn + (np.pi if params.v_t1 < 0.0 else 0.0)
-
-
-def _substeps(poses, sigma, params, k=50):
-    """Return the poses at times 0, T / k, ..., T of the period: (k + 1,) + poses.shape."""
-    poses = np.asarray(poses, dtype=np.float64)
-    out = [poses]
-    if params.integrator == 'euler':
-        end = step(poses, sigma, params)
-        out += [poses + (end - poses) * (m / k) for m in range(1, k + 1)]
-    else:
-        out += [step(poses, sigma, params.replace(T=params.T * m / k))
-                for m in range(1, k + 1)]
-    return np.stack(out)
-
-
-def _swept_pairs(poses, sigma, params, k=50):
-    """Return, per pair (i < j) of one run, the least distance over the sub-steps and d0."""
-    path = _substeps(poses, sigma, params, k)[..., :2]
-    i, j = np.triu_indices(poses.shape[0], 1)
-    d = np.hypot(path[:, i, 0] - path[:, j, 0], path[:, i, 1] - path[:, j, 1])
-    return d.min(axis=0), d[0]
-
-
-def _worst(poses, sigma, params, k=50):
-    """Return the smallest pair distance over the sub-steps (per run for a batch)."""
-    path = _substeps(poses, sigma, params, k)
-    if path.ndim == 3:
-        return float(min_pair_distance(path).min())
-    return np.stack([min_pair_distance(path[:, b]) for b in range(path.shape[1])]).min(1)
-
-
-def _dense(n, seed, params=P, spacing=D_SAFE, fill=0.3):
-    """Draw poses at `spacing` in a square holding `fill` of the hexagonal density."""
-    side = np.sqrt(n * np.sqrt(3.0) / 2.0 / fill) * spacing
-    return random_poses(n, seed=seed, width=side, height=side, min_spacing=spacing,
-                        params=params)
-
-
-def _hexagon(rings, spacing, seed):
-    """Build a hexagonal cluster of 1 + 3 rings (rings + 1) robots, random headings."""
-    rng = np.random.default_rng(seed)
-    pts = [(a, b) for a in range(-rings, rings + 1) for b in range(-rings, rings + 1)
-           if abs(a + b) <= rings]
-    xy = np.array([(a + 0.5 * b, np.sqrt(3.0) / 2.0 * b) for a, b in pts]) * spacing
-    return np.column_stack([xy, rng.uniform(-np.pi, np.pi, len(xy))])
-
-
-def _squeezed(rng, params=P):
-    """Put a robot between two neighbours on a line just outside d_min, heading along it."""
-    line = rng.uniform(-np.pi, np.pi)
-    u = np.array([np.cos(line), np.sin(line)])
-    near, far = np.sort(rng.uniform(D_SAFE + 1e-6, 2.19 * R, 2))
-    side = rng.choice([-1.0, 1.0])
-    poses = np.array([[0.0, 0.0, _heading(line + rng.normal(0.0, 0.05), params)],
-                      [*(side * near * u), rng.uniform(-np.pi, np.pi)],
-                      [*(-side * far * u), rng.uniform(-np.pi, np.pi)]])
-    if rng.random() < 0.5:
-        poses[0, 2] += np.pi
-    return poses
-
-
-def _check_invariant(poses, result, params, safety=D_SAFE, k=50):
-    """Assert that pairs `safety` apart at the start stay so at every sub-step."""
-    lowest, start = _swept_pairs(poses, result.sigma, params, k)
-    assert (start >= safety).all()
-    assert lowest.min() >= safety - SLACK, (lowest.min(), poses.tolist())
 
 
 # -- 1. the invariant after one decision -------------------------------------------------
@@ -126,21 +41,21 @@ def _check_invariant(poses, result, params, safety=D_SAFE, k=50):
 @pytest.mark.parametrize('integrator', ['exact', 'euler'])
 @pytest.mark.parametrize('period', [P.T, 1.0])
 def test_random_dense_states_stay_safe(integrator, period):
-    params = _params(integrator, period)
+    params = make_params(integrator, period)
     rng = np.random.default_rng(11)
     moves = demoted = crossed = 0
     for trial in range(40):
         n = int(rng.integers(2, 30))
-        poses = _dense(n, 1000 + trial, fill=rng.uniform(0.2, 0.4))
+        poses = dense_poses(n, 1000 + trial, fill=rng.uniform(0.2, 0.4))
         for strategy in ('clf_ca', 'clf_track'):
             target = rng.uniform(-0.5, 0.5, 2) if strategy == 'clf_track' else None
             res = decide(strategy, poses, params, target)
-            _check_invariant(poses, res, params)
+            check_invariant(poses, res, params)
             law = decide(strategy, poses, params, target, shield=False)
             np.testing.assert_array_equal(res.demoted, law.sigma & ~res.sigma)
             moves += int(res.sigma.sum())
             demoted += int(res.demoted.sum())
-            crossed += _worst(poses, law.sigma, params, 20) < D_SAFE - SLACK
+            crossed += worst_distance(poses, law.sigma, params, 20) < D_SAFE - SLACK
     assert moves > 100 and demoted > 0  # the shield let moves through and stopped some
     if period == 1.0:
         assert crossed > 0  # the same check catches the paper's law
@@ -148,38 +63,38 @@ def test_random_dense_states_stay_safe(integrator, period):
 
 @pytest.mark.parametrize('integrator', ['exact', 'euler'])
 def test_squeezed_robot_stays_safe(integrator):
-    params = _params(integrator)
+    params = make_params(integrator)
     rng = np.random.default_rng(5)
     crossed = 0
     for _ in range(60):
-        poses = _squeezed(rng, params)
+        poses = squeezed(rng, params)
         res = decide('clf_ca', poses, params)
-        _check_invariant(poses, res, params)
+        check_invariant(poses, res, params)
         law = decide('clf_ca', poses, params, shield=False)
-        crossed += _worst(poses, law.sigma, params, 20) < params.d_min
+        crossed += worst_distance(poses, law.sigma, params, 20) < params.d_min
     assert crossed > 5
 
 
 @pytest.mark.parametrize('integrator', ['exact', 'euler'])
 @pytest.mark.parametrize('period', [P.T, 1.0])
 def test_hexagonal_clusters_stay_safe(integrator, period):
-    params = _params(integrator, period)
+    params = make_params(integrator, period)
     for seed, rings in enumerate((1, 2, 3, 4)):
-        poses = _hexagon(rings, D_SAFE * (1.0 + 1e-9), seed)
+        poses = hexagon(rings, D_SAFE * (1.0 + 1e-9), seed)
         for target in (None, np.array([0.4, -0.3])):
             res = decide('clf_ca', poses, params, target)
-            _check_invariant(poses, res, params)
+            check_invariant(poses, res, params)
             assert res.sigma.any()  # some robot still moves (outwards)
 
 
 def test_pairs_exactly_at_d_safe():
     # At exactly d_min the law's g is +-inf: the robot leaves iff its move separates.
     for direction in np.linspace(-np.pi, np.pi, 37):
-        poses = np.array([[0.0, 0.0, _heading(direction)], [D_SAFE, 0.0, 1.3]])
+        poses = np.array([[0.0, 0.0, heading_for(direction)], [D_SAFE, 0.0, 1.3]])
         assert np.hypot(*poses[1, :2]) == D_SAFE
         res = decide('clf_ca', poses, P)
-        _check_invariant(poses, res, P)
-        lowest, _ = _swept_pairs(poses, np.array([True, False]), P)
+        check_invariant(poses, res, P)
+        lowest, _ = swept_pairs(poses, np.array([True, False]), P)
         if lowest[0] >= D_SAFE:  # the move separates: nothing stops it
             assert not res.demoted.any()
         if np.cos(direction) < -0.5:  # straight away from the neighbour
@@ -190,50 +105,50 @@ def test_pairs_exactly_at_d_safe():
 def test_hexagonal_lattice_with_rounding_below_d_safe(integrator):
     # The lattice at exactly d_safe puts some pairs a rounding error inside d_min, where
     # the paper's weight attracts: such pairs must not come any closer.
-    params = _params(integrator)
+    params = make_params(integrator)
     for seed in range(4):
-        poses = _hexagon(3, D_SAFE, seed)
+        poses = hexagon(3, D_SAFE, seed)
         with np.errstate(invalid='ignore'):  # opposite poles: g = NaN, mode 0
             res = decide('clf_ca', poses, params)
-        lowest, start = _swept_pairs(poses, res.sigma, params)
+        lowest, start = swept_pairs(poses, res.sigma, params)
         assert (lowest >= np.minimum(start, D_SAFE) - SLACK).all()
 
 
 @pytest.mark.parametrize('integrator', ['exact', 'euler'])
 @pytest.mark.parametrize('period', [P.T, 1.0])
 def test_large_swarms_use_the_kd_tree_and_stay_safe(integrator, period):
-    params = _params(integrator, period)
+    params = make_params(integrator, period)
     moves = demoted = 0
     for seed, n in enumerate((DENSE_MAX_N + 1, 120, 200)):
         assert n > DENSE_MAX_N
-        poses = _dense(n, 50 + seed, fill=0.35)
+        poses = dense_poses(n, 50 + seed, fill=0.35)
         res = decide('clf_ca', poses, params)
-        assert _worst(poses, res.sigma, params) >= D_SAFE - SLACK
+        assert worst_distance(poses, res.sigma, params) >= D_SAFE - SLACK
         moves += int(res.sigma.sum())
         demoted += int(res.demoted.sum())
-    poses = _hexagon(8, D_SAFE * (1.0 + 1e-9), 3)  # 217 robots
+    poses = hexagon(8, D_SAFE * (1.0 + 1e-9), 3)  # 217 robots
     res = decide('clf_track', poses, params, np.array([1.0, 0.0]))
-    assert _worst(poses, res.sigma, params) >= D_SAFE - SLACK
+    assert worst_distance(poses, res.sigma, params) >= D_SAFE - SLACK
     assert moves > 30 and demoted + int(res.demoted.sum()) > 0
 
 
 @pytest.mark.parametrize('wheels', WHEELS)
 def test_other_wheel_speeds_stay_safe(wheels):
-    params = _params('exact', 1.0, wheels)
+    params = make_params('exact', 1.0, wheels)
     for seed in range(6):
-        poses = _dense(20, 300 + seed, fill=0.3)
+        poses = dense_poses(20, 300 + seed, fill=0.3)
         sigma = np.random.default_rng(seed).random(20) < 0.7
         res = shield(poses, sigma, params)
-        _check_invariant(poses, res, params)
+        check_invariant(poses, res, params)
 
 
 @pytest.mark.parametrize('n', [12, DENSE_MAX_N + 16])
 def test_batches_give_the_strings_of_single_runs(n):
-    batch = np.stack([_dense(n, 700 + b, fill=0.35) for b in range(4)])
-    batch[1] = _hexagon(2, D_SAFE * (1.0 + 1e-9), 1)[:n] if n <= 19 else batch[1]
+    batch = np.stack([dense_poses(n, 700 + b, fill=0.35) for b in range(4)])
+    batch[1] = hexagon(2, D_SAFE * (1.0 + 1e-9), 1)[:n] if n <= 19 else batch[1]
     batch[2, :, :2] += 5.0  # runs far apart in space must not see each other
     target = np.array([[0.2, 0.1], [0.0, 0.0], [5.0, 5.0], [-1.0, 0.5]])
-    for params in (P, _params('euler', 1.0)):
+    for params in (P, make_params('euler', 1.0)):
         for strategy in ('clf_ca', 'clf_track'):
             res = decide(strategy, batch, params, target)
             assert res.demoted.any()
@@ -245,10 +160,10 @@ def test_batches_give_the_strings_of_single_runs(n):
 
 def test_kd_tree_candidates_give_the_strings_of_all_pairs(monkeypatch):
     rng = np.random.default_rng(12)
-    cases = [(_dense(n, 600 + n, fill=0.35), rng.random(n) < 0.8) for n in (70, 150)]
-    batch = np.stack([_dense(90, 650 + b, fill=0.35) for b in range(3)])
+    cases = [(dense_poses(n, 600 + n, fill=0.35), rng.random(n) < 0.8) for n in (70, 150)]
+    batch = np.stack([dense_poses(90, 650 + b, fill=0.35) for b in range(3)])
     cases.append((batch, rng.random((3, 90)) < 0.8))
-    for params in (P, _params('exact', 1.0), _params('euler', 0.3)):
+    for params in (P, make_params('exact', 1.0), make_params('euler', 0.3)):
         tree = [shield(poses, sigma, params) for poses, sigma in cases]
         with monkeypatch.context() as patch:
             patch.setattr(shield_module, 'DENSE_MAX_N', 10 ** 6)
@@ -261,7 +176,7 @@ def test_kd_tree_candidates_give_the_strings_of_all_pairs(monkeypatch):
 
 def test_batch_runs_do_not_interact_even_when_they_overlap_in_space():
     # Run 1 is run 0 moved by a few mm: as one swarm they would collide, as runs not.
-    base = _dense(40, 9, fill=0.35)
+    base = dense_poses(40, 9, fill=0.35)
     batch = np.stack([base, base + [0.003, 0.0, 0.0]])
     sigma = np.ones((2, 40), dtype=bool)
     res = shield(batch, sigma, P)
@@ -276,15 +191,15 @@ def test_batch_runs_do_not_interact_even_when_they_overlap_in_space():
 @pytest.mark.parametrize('integrator', ['exact', 'euler'])
 @pytest.mark.parametrize('period', [P.T, 0.1])
 def test_rollout_never_goes_below_d_safe(integrator, period):
-    params = _params(integrator, period)
+    params = make_params(integrator, period)
     for seed in (21, 22):
-        poses0 = _dense(50, seed, fill=0.3)
+        poses0 = dense_poses(50, seed, fill=0.3)
         traj = rollout(poses0, params, 'clf_ca', 250)
         assert min_pair_distance(traj.poses).min() >= D_SAFE - SLACK
         if period > P.T:  # pairs reach d_safe and the shield has to act
             assert traj.demoted.sum() > 50
         # Between the sampled states too, every period with the string it applied.
-        fine = [_substeps(traj.poses[k], traj.modes[k], params, 10)[1:]
+        fine = [substeps(traj.poses[k], traj.modes[k], params, 10)[1:]
                 for k in range(0, 250, 5)]
         assert min_pair_distance(np.concatenate(fine)).min() >= D_SAFE - SLACK
 
@@ -292,7 +207,7 @@ def test_rollout_never_goes_below_d_safe(integrator, period):
 def test_the_paper_law_crosses_d_min_in_one_step_and_the_shield_does_not():
     # Robot 0 between A (0.05 r outside d_min) and B (0.02 r outside, pushing harder):
     # the law backs it towards A, and one period covers 0.102 r.
-    poses = np.array([[0.0, 0.0, _heading(np.pi)],
+    poses = np.array([[0.0, 0.0, heading_for(np.pi)],
                       [-(P.d_min + 0.05 * R), 0.0, np.pi / 2],
                       [P.d_min + 0.02 * R, 0.0, np.pi / 2]])
     law = decide('clf_ca', poses, P, shield=False)
@@ -300,7 +215,7 @@ def test_the_paper_law_crosses_d_min_in_one_step_and_the_shield_does_not():
     assert min_pair_distance(step(poses, law.sigma, P)) < P.d_min
     res = decide('clf_ca', poses, P)
     assert res.demoted[0] and not res.sigma[0]
-    _check_invariant(poses, res, P)
+    check_invariant(poses, res, P)
     traj = rollout(poses, P, 'clf_ca', 30)
     assert min_pair_distance(traj.poses).min() >= D_SAFE - SLACK
     free = rollout(poses, P, 'clf_ca', 1, shield=False)
@@ -310,23 +225,10 @@ def test_the_paper_law_crosses_d_min_in_one_step_and_the_shield_does_not():
 # -- 3. the closed form against brute force ----------------------------------------------
 
 
-def _positions_at(start, moving, tau, params):
-    """Return the (K, M, 2) centres at times tau (K,) of robots starting at start (M, 3)."""
-    v, w = params.v_t1, params.omega1
-    th = start[None, :, 2]
-    t = tau[:, None]
-    if params.integrator == 'euler':
-        chord, mid = v * t, th + 0.0 * t
-    else:
-        chord, mid = v * t * np.sinc(w * t / (2.0 * np.pi)), th + 0.5 * w * t
-    chord = np.where(moving[None, :], chord, 0.0)
-    return start[None, :, :2] + np.stack([chord * np.cos(mid), chord * np.sin(mid)], -1)
-
-
 def _brute_min(start, moving, i, j, params, k1=801, k2=201):
     """Sample the minimum over [0, T], refined at each local minimum; add its error bound."""
     taus = np.linspace(0.0, params.T, k1)
-    path = _positions_at(start, moving, taus, params)
+    path = positions_at(start, moving, taus, params)
     d = np.hypot(path[:, i, 0] - path[:, j, 0], path[:, i, 1] - path[:, j, 1])
     out = d.min(axis=0)
     h1 = taus[1]
@@ -335,7 +237,7 @@ def _brute_min(start, moving, i, j, params, k1=801, k2=201):
         local = np.flatnonzero((s[1:-1] < s[:-2]) & (s[1:-1] <= s[2:])) + 1
         for m in local:
             fine = np.linspace(taus[m - 1], taus[m + 1], k2)
-            q = _positions_at(start, moving, fine, params)
+            q = positions_at(start, moving, fine, params)
             out[p] = min(out[p], np.hypot(*(q[:, i[p]] - q[:, j[p]]).T).min())
     speed = 2.0 * abs(params.v_t1)
     return out, speed * 2.0 * h1 / (k2 - 1) + 1e-12
@@ -359,11 +261,11 @@ def _random_pairs(rng, params, count):
 def test_swept_min_distance_against_brute_force(integrator, period):
     rng = np.random.default_rng(int(period * 1000) + len(integrator))
     for wheels in WHEELS:
-        params = _params(integrator, period, wheels)
+        params = make_params(integrator, period, wheels)
         start, moving = _random_pairs(rng, params, 25)
         end = step_unchecked(start, moving, params)
         np.testing.assert_allclose(
-            _positions_at(start, moving, np.array([period]), params)[0], end[:, :2],
+            positions_at(start, moving, np.array([period]), params)[0], end[:, :2],
             rtol=0.0, atol=1e-14)
         i, j = np.arange(0, len(start), 2), np.arange(1, len(start), 2)
         formula = swept_min_distance(start, end, moving, i, j, params)
@@ -387,8 +289,8 @@ def test_nearly_straight_arcs_are_still_exact(dv, inside):
         e = np.array([np.cos(direction), np.sin(direction)])
         middle = np.array([0.3, 0.7]) + 0.5 * step_length * e
         other = middle + (D_SAFE - inside) * np.array([-e[1], e[0]])
-        poses = np.array([[0.3, 0.7, _heading(direction, params)], [*other, 0.0]])
-        lowest, start = _swept_pairs(poses, np.array([True, False]), params, 100)
+        poses = np.array([[0.3, 0.7, heading_for(direction, params)], [*other, 0.0]])
+        lowest, start = swept_pairs(poses, np.array([True, False]), params, 100)
         assert start[0] >= D_SAFE and lowest[0] < D_SAFE - 0.5 * inside  # it cuts in
         passed.append(bool(shield(poses, np.array([True, False]), params).sigma[0]))
     assert not any(passed)
@@ -399,7 +301,7 @@ def test_nearly_straight_arcs_are_still_exact(dv, inside):
 
 def test_all_mode_0_is_returned_unchanged():
     for seed in range(10):
-        poses = _dense(30, seed, fill=0.4)
+        poses = dense_poses(30, seed, fill=0.4)
         sigma = np.zeros(30, dtype=bool)
         res = shield(poses, sigma, P)
         np.testing.assert_array_equal(res.sigma, sigma)
@@ -408,7 +310,7 @@ def test_all_mode_0_is_returned_unchanged():
 
 def test_a_mover_heading_into_a_still_robot_is_demoted():
     for gap, expected in ((D_SAFE + 0.5 * STEP, True), (D_SAFE + 1.5 * STEP, False)):
-        poses = np.array([[0.0, 0.0, _heading(np.pi)], [-gap, 0.0, 0.7]])
+        poses = np.array([[0.0, 0.0, heading_for(np.pi)], [-gap, 0.0, 0.7]])
         res = shield(poses, np.array([True, False]), P)
         assert res.demoted.tolist() == [expected, False]
         assert res.sigma.tolist() == [not expected, False]
@@ -418,31 +320,32 @@ def test_a_mover_heading_into_a_still_robot_is_demoted():
 def _head_on(params=P):
     """Place two movers closing head-on: unsafe together, safe if either waits."""
     gap = D_SAFE + 1.5 * abs(params.v_t1) * params.T
-    return np.array([[0.0, 0.0, _heading(np.pi, params)], [-gap, 0.0, _heading(0.0, params)]])
+    return np.array([[0.0, 0.0, heading_for(np.pi, params)],
+                     [-gap, 0.0, heading_for(0.0, params)]])
 
 
 @pytest.mark.parametrize('integrator', ['exact', 'euler'])
 def test_of_two_conflicting_movers_the_larger_priority_waits(integrator):
-    params = _params(integrator)
+    params = make_params(integrator)
     poses = _head_on(params)
     both = np.array([True, True])
     for alone in ([True, False], [False, True]):
-        _check_invariant(poses, shield(poses, np.array(alone), params), params)
+        check_invariant(poses, shield(poses, np.array(alone), params), params)
         assert not shield(poses, np.array(alone), params).demoted.any()
     for priority, waits in (([-1.0, -2.0], 0), ([-2.0, -1.0], 1), ([-1.0, -1.0], 0),
                             (None, 0), ([np.nan, -5.0], 1), ([-np.inf, -5.0], 1)):
         res = shield(poses, both, params, priority=priority)
         assert res.demoted.tolist() == [waits == 0, waits == 1], priority
         assert res.rounds == 1
-        _check_invariant(poses, res, params)
+        check_invariant(poses, res, params)
 
 
 @pytest.mark.parametrize('period', [P.T, 0.3])
 def test_decide_passes_the_law_coefficients_as_priority(period):
-    params = _params(T=period)
+    params = make_params(T=period)
     differs = 0
     for seed in range(30):
-        poses = _dense(25, 500 + seed, fill=0.4)
+        poses = dense_poses(25, 500 + seed, fill=0.4)
         law = collision_avoidance_law(poses, params)
         res = decide('clf_ca', poses, params)
         safe = shield(poses, law.sigma, params, priority=law.g)
@@ -461,25 +364,25 @@ def test_a_robot_in_two_unsafe_pairs_waits_first():
     # unsafe only with both moving, so demoting robot 0 alone suffices, whatever g says.
     gap = D_SAFE + 1.2 * STEP
     ahead = [np.pi + a for a in (np.pi / 3, -np.pi / 3)]
-    poses = np.array([[0.0, 0.0, _heading(np.pi)]]
-                     + [[gap * np.cos(a), gap * np.sin(a), _heading(a + np.pi)]
+    poses = np.array([[0.0, 0.0, heading_for(np.pi)]]
+                     + [[gap * np.cos(a), gap * np.sin(a), heading_for(a + np.pi)]
                         for a in ahead])
     res = shield(poses, np.ones(3, dtype=bool), P, priority=[-9.0, -1.0, -1.0])
     assert res.demoted.tolist() == [True, False, False]
-    _check_invariant(poses, res, P)
+    check_invariant(poses, res, P)
 
 
 def test_pairs_already_closer_than_d_safe_may_only_separate():
     d0 = 2.05 * R
     assert 2 * R < d0 < D_SAFE
-    toward = np.array([[0.0, 0.0, _heading(0.0)], [d0, 0.0, 0.3]])
-    away = np.array([[0.0, 0.0, _heading(np.pi)], [d0, 0.0, 0.3]])
+    toward = np.array([[0.0, 0.0, heading_for(0.0)], [d0, 0.0, 0.3]])
+    away = np.array([[0.0, 0.0, heading_for(np.pi)], [d0, 0.0, 0.3]])
     assert shield(toward, np.array([True, False]), P).demoted[0]
     assert not shield(away, np.array([True, False]), P).demoted.any()
     # Both moving: apart is fine, together towards each other both wait.
-    apart = np.array([[0.0, 0.0, _heading(np.pi)], [d0, 0.0, _heading(0.0)]])
+    apart = np.array([[0.0, 0.0, heading_for(np.pi)], [d0, 0.0, heading_for(0.0)]])
     assert not shield(apart, np.ones(2, dtype=bool), P).demoted.any()
-    closing = np.array([[0.0, 0.0, _heading(0.0)], [d0, 0.0, _heading(np.pi)]])
+    closing = np.array([[0.0, 0.0, heading_for(0.0)], [d0, 0.0, heading_for(np.pi)]])
     assert shield(closing, np.ones(2, dtype=bool), P).demoted.all()
     # Random close pairs: whatever is allowed never brings the pair closer.
     rng = np.random.default_rng(4)
@@ -487,12 +390,12 @@ def test_pairs_already_closer_than_d_safe_may_only_separate():
         d = rng.uniform(1.9 * R, D_SAFE)
         poses = np.array([[0.0, 0.0, rng.uniform(-4, 4)], [d, 0.0, rng.uniform(-4, 4)]])
         res = shield(poses, rng.random(2) < 0.8, P)
-        lowest, start = _swept_pairs(poses, res.sigma, P, 20)
+        lowest, start = swept_pairs(poses, res.sigma, P, 20)
         assert lowest[0] >= start[0] - SLACK
 
 
 def test_obstacles_with_margins_keep_robots_away():
-    poses = np.array([[0.0, 0.0, _heading(np.pi)], [1.0, 1.0, 0.0]])
+    poses = np.array([[0.0, 0.0, heading_for(np.pi)], [1.0, 1.0, 0.0]])
     sigma = np.array([True, False])
     obstacle = np.array([[-(D_SAFE + 1.5 * STEP), 0.0]])
     assert not shield(poses, sigma, P, obstacles=obstacle).demoted.any()
@@ -506,15 +409,15 @@ def test_obstacles_with_margins_keep_robots_away():
     # Random swarms among random obstacles: no robot comes within d_safe + margin.
     rng = np.random.default_rng(8)
     for seed in range(20):
-        everything = _dense(25, 900 + seed, fill=0.3)
+        everything = dense_poses(25, 900 + seed, fill=0.3)
         poses, points = everything[:18], everything[18:, :2]
         margins = rng.uniform(0.0, 2.0 * STEP, len(points))
         # Start outside each obstacle's own zone: drop robots that are too close.
         near = np.hypot(*(poses[:, None, :2] - points[None]).transpose(2, 0, 1))
         poses = poses[(near >= D_SAFE + margins).all(axis=1)]
-        res = shield(poses, np.ones(len(poses), dtype=bool), _params(T=0.3),
+        res = shield(poses, np.ones(len(poses), dtype=bool), make_params(T=0.3),
                      obstacles=points, margins=margins)
-        path = _substeps(poses, res.sigma, _params(T=0.3), 30)[..., :2]
+        path = substeps(poses, res.sigma, make_params(T=0.3), 30)[..., :2]
         gap = np.hypot(*(path[:, :, None] - points[None, None]).transpose(3, 0, 1, 2))
         assert (gap >= D_SAFE + margins - SLACK).all()
 
@@ -523,21 +426,21 @@ def test_demoted_is_what_was_wanted_and_refused():
     rng = np.random.default_rng(2)
     for seed in range(30):
         n = int(rng.integers(2, 90))
-        poses = _dense(n, 400 + seed, fill=0.4)
+        poses = dense_poses(n, 400 + seed, fill=0.4)
         sigma = rng.random(n) < rng.random()
         priority = rng.normal(size=n)
-        res = shield(poses, sigma, _params(T=0.3), priority=priority)
+        res = shield(poses, sigma, make_params(T=0.3), priority=priority)
         assert not (res.sigma & ~sigma).any()  # never turns a mode-0 robot into mode 1
         np.testing.assert_array_equal(res.demoted, sigma & ~res.sigma)
         assert res.rounds == res.demoted.sum()  # one robot per round in a single run
 
 
 def test_robots_far_from_everyone_are_never_demoted():
-    params = _params(T=1.0)
+    params = make_params(T=1.0)
     reach = abs(params.v_t1) * params.T
     rng = np.random.default_rng(6)
     for seed in range(10):
-        cluster = _hexagon(2, D_SAFE * (1.0 + 1e-9), seed)
+        cluster = hexagon(2, D_SAFE * (1.0 + 1e-9), seed)
         loners = np.column_stack([
             10.0 + (D_SAFE + 2.0 * reach + 0.01) * np.arange(5), np.full(5, 3.0),
             rng.uniform(-np.pi, np.pi, 5)])
@@ -548,172 +451,9 @@ def test_robots_far_from_everyone_are_never_demoted():
 
 
 def test_safety_argument_overrides_d_safe():
-    poses = np.array([[0.0, 0.0, _heading(np.pi)], [-(3.0 * R + 0.5 * STEP), 0.0, 0.7]])
+    poses = np.array([[0.0, 0.0, heading_for(np.pi)], [-(3.0 * R + 0.5 * STEP), 0.0, 0.7]])
     sigma = np.array([True, False])
     assert not shield(poses, sigma, P).demoted.any()
     assert shield(poses, sigma, P, safety=3.0 * R).demoted[0]
     assert shield(poses, sigma, P.replace(d_safe=3.0 * R)).demoted[0]
     assert decide('clf_ca', poses, P.replace(d_safe=3.0 * R)).demoted.sum() <= 1
-
-
-# -- 5. SA -------------------------------------------------------------------------------
-
-
-@pytest.mark.parametrize('integrator', ['exact', 'euler'])
-@pytest.mark.parametrize('period', [P.T, 1.0])
-def test_sa_bodies_never_overlap(integrator, period):
-    params = _params(integrator, period)
-    moves = demoted = 0
-    for seed in range(25):
-        n = 8 + seed
-        poses = _dense(n, 1200 + seed, spacing=2.0 * R, fill=0.4)
-        res = sa_shielded(poses, params)
-        _check_invariant(poses, res, params, safety=2.0 * R, k=30)
-        np.testing.assert_array_equal(decide('sa', poses, params).sigma, res.sigma)
-        moves += int(res.sigma.sum())
-        demoted += int(res.demoted.sum())
-    poses = _dense(150, 77, spacing=2.0 * R, fill=0.4)
-    res = sa_shielded(poses, params)
-    assert _worst(poses, res.sigma, params, 30) >= 2.0 * R - SLACK
-    assert moves > 30 and demoted > 0
-
-
-# -- 6. the rectangle ----------------------------------------------------------------------
-
-
-def _inside(path, bounds, slack=SLACK):
-    """Return whether every centre of `path` (..., 2) is inside `bounds`' inner rectangle."""
-    xlo, xhi, ylo, yhi = bounds.inner
-    x, y = path[..., 0], path[..., 1]
-    return bool(((x >= xlo - slack) & (x <= xhi + slack)
-                 & (y >= ylo - slack) & (y <= yhi + slack)).all())
-
-
-@pytest.mark.parametrize('integrator', ['exact', 'euler'])
-@pytest.mark.parametrize('period', [P.T, 1.0, 15.0])
-def test_swept_extent_against_brute_force(integrator, period):
-    rng = np.random.default_rng(int(period * 100) + len(integrator))
-    k = 20001
-    for wheels in WHEELS + ((-0.2, -0.2 + 1e-9),):
-        params = _params(integrator, period, wheels)
-        start = np.column_stack([rng.uniform(-1.0, 1.0, (60, 2)),
-                                 rng.uniform(-4.0 * np.pi, 4.0 * np.pi, 60)])
-        # Headings where an arc starts or ends at an extreme, too.
-        start[:8, 2] = np.arange(8) * np.pi / 4
-        moving = rng.random(60) < 0.7
-        end = step_unchecked(start, moving, params)
-        ext = shield_module.swept_extent(start, end, moving, params)
-        path = _positions_at(start, moving, np.linspace(0.0, period, k), params)
-        brute = np.column_stack([path[..., 0].min(0), path[..., 0].max(0),
-                                 path[..., 1].min(0), path[..., 1].max(0)])
-        sign = np.array([-1.0, 1.0, -1.0, 1.0])
-        # The formula encloses every sampled point, and by no more than the sampling
-        # step (plus, for a nearly straight arc taken as its chord, its sagitta).
-        over = (ext - brute) * sign
-        assert (over >= -1e-12).all(), (wheels, over.min())
-        bound = abs(params.v_t1) * period / (k - 1) + 1e-12
-        if integrator == 'exact' and abs(params.R1) > shield_module.STRAIGHT_RADIUS:
-            bound += abs(params.v_t1 * period) * abs(params.omega1 * period) / 8.0
-        assert (over <= bound).all(), (wheels, over.max())
-        still = ~moving
-        np.testing.assert_array_equal(ext[still][:, [0, 2]], start[still][:, :2])
-        np.testing.assert_array_equal(ext[still][:, [1, 3]], start[still][:, :2])
-
-
-@pytest.mark.parametrize('integrator', ['exact', 'euler'])
-@pytest.mark.parametrize('period', [P.T, 0.5])
-def test_the_rectangle_never_lets_a_robot_leave(integrator, period):
-    params = _params(integrator, period)
-    bounds = shield_module.Bounds(-0.5, 0.5, -0.35, 0.35, margin=R)
-    demoted = left = 0
-    for seed in range(6):
-        poses = random_poses(6, seed=300 + seed, width=1.0, height=0.7, margin=R,
-                             params=params)
-        free = poses.copy()
-        for _ in range(150):
-            res = decide('clf_ca', poses, params, bounds=bounds)
-            path = _substeps(poses, res.sigma, params, 10)
-            assert _inside(path[..., :2], bounds), (seed, poses.tolist())
-            assert min_pair_distance(path).min() >= D_SAFE - SLACK
-            demoted += int(res.demoted.sum())
-            poses = path[-1]
-            law = decide('clf_ca', free, params)
-            free = step(free, law.sigma, params)
-            left += not _inside(free[:, :2], bounds, 0.0)
-    assert demoted > 0  # the rectangle acted ...
-    assert left > 0  # ... where the law alone leaves it
-
-
-def test_a_robot_outside_may_only_come_back():
-    bounds = shield_module.Bounds(-1.0, 1.0, -1.0, 1.0, margin=0.1)
-    rng = np.random.default_rng(12)
-    outward = inward = 0
-    for _ in range(300):
-        # Beyond the right edge of the inner rectangle, by up to two steps.
-        x = 0.9 + rng.uniform(0.0, 2.0 * STEP)
-        poses = np.array([[x, rng.uniform(-0.5, 0.5), rng.uniform(-np.pi, np.pi)],
-                          [-0.5, 0.0, 0.0]])
-        res = shield(poses, np.array([True, False]), P, bounds=bounds)
-        path = _substeps(poses, res.sigma, P, 30)
-        assert path[:, 0, 0].max() <= x + SLACK
-        moved = bool(res.sigma[0])
-        outward += not moved
-        inward += moved
-        if moved:
-            assert res.rounds == 0
-    assert outward > 50 and inward > 50
-
-
-def test_a_far_rectangle_changes_nothing():
-    far = shield_module.Bounds(-50.0, 50.0, -50.0, 50.0, margin=R)
-    for integrator in ('exact', 'euler'):
-        params = _params(integrator, 0.3)
-        for seed in range(15):
-            poses = _dense(20, 700 + seed, fill=0.35)
-            for strategy in ('clf_ca', 'clf_track'):
-                target = np.array([0.2, -0.1]) if strategy == 'clf_track' else None
-                plain = decide(strategy, poses, params, target)
-                boxed = decide(strategy, poses, params, target, bounds=far)
-                for a, b in zip(plain, boxed):
-                    np.testing.assert_array_equal(a, b)
-            sigma = np.ones(20, dtype=bool)
-            plain = shield(poses, sigma, params)
-            boxed = shield(poses, sigma, params, bounds=tuple(far))
-            assert plain.rounds == boxed.rounds and plain.rounds > 0
-            np.testing.assert_array_equal(plain.sigma, boxed.sigma)
-            np.testing.assert_array_equal(plain.demoted, boxed.demoted)
-    batch = np.stack([_dense(12, s, fill=0.35) for s in range(5)])
-    plain = decide('clf_ca', batch, P)
-    boxed = decide('clf_ca', batch, P, bounds=far)
-    np.testing.assert_array_equal(plain.sigma, boxed.sigma)
-    np.testing.assert_array_equal(plain.demoted, boxed.demoted)
-
-
-def test_the_rectangle_on_batches_gives_the_strings_of_single_runs():
-    bounds = shield_module.Bounds(-0.4, 0.4, -0.3, 0.3, margin=R)
-    batch = np.stack([random_poses(8, seed=s, width=0.8, height=0.6, margin=R)
-                      for s in range(6)])
-    params = _params(T=0.5)
-    sigma = np.ones(batch.shape[:2], dtype=bool)
-    res = shield(batch, sigma, params, bounds=bounds)
-    assert res.demoted.any()
-    for b in range(len(batch)):
-        alone = shield(batch[b], sigma[b], params, bounds=bounds)
-        np.testing.assert_array_equal(res.sigma[b], alone.sigma)
-
-
-def test_bad_rectangles_are_refused():
-    poses = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
-    sigma = np.ones(2, dtype=bool)
-    for bad in ((0.0, 1.0, 0.0), (0.0, 1.0, 0.0, np.nan), (1.0, 0.0, 0.0, 1.0),
-                (0.0, 1.0, 0.0, 1.0, -0.1), (0.0, 1.0, 0.0, 1.0, 0.6), 'abcd', 3.0):
-        with pytest.raises(SwarmClfError, match='bounds'):
-            shield(poses, sigma, P, bounds=bad)
-    box = (-1.0, 2.0, -1.0, 1.0)
-    assert shield_module.validate_bounds(box) == shield_module.Bounds(*box, margin=0.0)
-    with pytest.raises(SwarmClfError, match='only with the shield'):
-        decide('sa', poses, P, bounds=box)
-    with pytest.raises(SwarmClfError, match='only with the shield'):
-        decide('clf_ca', poses, P, shield=False, bounds=box)
-    with pytest.raises(SwarmClfError, match='only with the shield'):
-        decide('clf', poses, P, bounds=box)

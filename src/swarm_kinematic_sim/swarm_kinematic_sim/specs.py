@@ -20,11 +20,9 @@
 
 from __future__ import annotations
 
-from typing import Any
 
 from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH
-from swarm_core.params import SwarmClfError
-from swarm_ros.plant_registry import Plant
+from swarm_ros.plant_registry import arena_parameters, Plant
 from swarm_ros.ros_params import Spec
 from swarm_ros.wiring import plant_specs
 
@@ -44,23 +42,9 @@ SIMULATOR_SPECS = {
 SPECS = plant_specs(SIMULATOR_SPECS)
 
 
-def graph_parameters(config: Any) -> dict[str, Any]:
-    """Return simulator_node's own values for a graph run: its arena.
-
-    Raises:
-        SwarmClfError: A barrier certificate other than 'none' (rps's, robotarium_plant's).
-
-    """
-    if config.barrier_certificate != 'none':
-        raise SwarmClfError('barrier_certificate', config.barrier_certificate,
-                            f"'none' with plant {NODE_NAME} (rps's barrier certificates "
-                            'need plant robotarium_plant)')
-    return {'arena_width': config.arena[0], 'arena_height': config.arena[1]}
-
-
 #: simulator_node as a plant of the graph (entry point of swarm_clf.plants).
 PLANT = Plant(
     name=NODE_NAME, package='swarm_kinematic_sim', specs=SPECS,
     node_class='swarm_kinematic_sim.simulator_node:SimulatorNode',
     description='the core dynamics (exact arcs or Euler); initial poses in the arena',
-    graph_parameters=graph_parameters)
+    graph_parameters=arena_parameters(NODE_NAME))

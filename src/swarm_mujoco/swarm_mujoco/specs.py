@@ -24,11 +24,9 @@ so in each description).
 
 from __future__ import annotations
 
-from typing import Any
 
 from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH
-from swarm_core.params import SwarmClfError
-from swarm_ros.plant_registry import Plant
+from swarm_ros.plant_registry import arena_parameters, Plant
 from swarm_ros.ros_params import Spec
 from swarm_ros.wiring import plant_specs
 
@@ -96,24 +94,10 @@ MUJOCO_SPECS: dict[str, Spec] = {
 SPECS = plant_specs(MUJOCO_SPECS)
 
 
-def graph_parameters(config: Any) -> dict[str, Any]:
-    """Return mujoco_plant's own values for a graph run: its arena.
-
-    Raises:
-        SwarmClfError: A barrier certificate other than 'none' (rps's).
-
-    """
-    if config.barrier_certificate != 'none':
-        raise SwarmClfError('barrier_certificate', config.barrier_certificate,
-                            f"'none' with plant {NODE_NAME} (rps's barrier certificates "
-                            'need plant robotarium_plant)')
-    return {'arena_width': config.arena[0], 'arena_height': config.arena[1]}
-
-
 #: mujoco_plant as a plant of the graph (entry point of swarm_clf.plants).
 PLANT = Plant(
     name=NODE_NAME, package='swarm_mujoco', specs=SPECS,
     node_class='swarm_mujoco.plant_node:MujocoPlantNode',
     description='MuJoCo physics: differential-drive bodies with wheel servos, slip and '
                 'contacts; optional pose latency and noise',
-    graph_parameters=graph_parameters)
+    graph_parameters=arena_parameters(NODE_NAME))

@@ -39,7 +39,7 @@ from typing import Any, Callable, Mapping
 from swarm_core.params import SwarmClfError
 from swarm_ros.ros_params import Spec
 
-__all__ = ['ENTRY_POINT_GROUP', 'Plant', 'find_plant', 'plants']
+__all__ = ['arena_parameters', 'ENTRY_POINT_GROUP', 'Plant', 'find_plant', 'plants']
 
 #: The entry-point group plant packages declare their `Plant` records in.
 ENTRY_POINT_GROUP = 'swarm_clf.plants'
@@ -47,6 +47,25 @@ ENTRY_POINT_GROUP = 'swarm_clf.plants'
 
 def _no_own_parameters(config: Any) -> dict[str, Any]:
     return {}
+
+
+def arena_parameters(name: str) -> Callable[[Any], dict[str, Any]]:
+    """Return the `Plant.graph_parameters` of a plant whose own values are its arena.
+
+    For a plant with random initial poses in ``arena_width`` x ``arena_height`` and no
+    barrier certificate (simulator_node, mujoco_plant).
+
+    Args:
+        name: The plant's node name, for the error.
+
+    """
+    def graph_parameters(config: Any) -> dict[str, Any]:
+        if config.barrier_certificate != 'none':
+            raise SwarmClfError('barrier_certificate', config.barrier_certificate,
+                                f"'none' with plant {name} (rps's barrier certificates "
+                                'need plant robotarium_plant)')
+        return {'arena_width': config.arena[0], 'arena_height': config.arena[1]}
+    return graph_parameters
 
 
 @dataclass(frozen=True)
