@@ -13,7 +13,8 @@ ENV := . tools/env.sh $(CURDIR)
 SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
 
 # Main job options (make demo N=10 DURATION=60 STRATEGY=sa SEED=3 TRANSPORT=batched
-# PLANT=robotarium_plant: any installed plant, entry points swarm_clf.plants)
+# PLANT=robotarium_plant: any installed plant, entry points swarm_clf.plants;
+# PROFILE=gritsbot: a robot profile of swarm_core.profiles)
 N ?= 6
 DURATION ?= 40.0
 STRATEGY ?= clf_ca
@@ -21,6 +22,7 @@ SEED ?= 1
 RUN ?= demo
 TRANSPORT ?= per_robot
 PLANT ?= simulator_node
+PROFILE ?= table1
 HOLD_DOMAIN := python -m swarm_ros.domains --if-unset --
 
 .PHONY: all venv build demo table2 robotarium predictive sweep test clean distclean
@@ -56,7 +58,7 @@ build: $(STAMPS)/build
 demo: $(STAMPS)/build
 	$(ENV); $(HOLD_DOMAIN) python scripts/run_demo.py --num-robots $(N) --duration $(DURATION) \
 	  --strategy $(STRATEGY) --seed $(SEED) --run-name $(RUN) --transport $(TRANSPORT) \
-	  --plant $(PLANT)
+	  --plant $(PLANT) --profile $(PROFILE)
 
 # The paper's Table 2 and Fig. 3-5: 2 x 100 runs of 40 s through the lockstep graph.
 table2: $(STAMPS)/build

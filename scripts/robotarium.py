@@ -102,7 +102,7 @@ def _graph_test(job: dict) -> dict:
     from swarm_core.strategies import decide
     from swarm_robotarium.rps_plant import RpsPlant
     from swarm_bringup.graph import GraphConfig
-    from swarm_robotarium.profiles import GRITSBOT_COLLIDER, profile_params
+    from swarm_core.profiles import GRITSBOT_COLLIDER, profile_params
 
     # The GRITSbot profile; the axles keep r + the collider's offset inside the arena.
     params = profile_params('gritsbot', integrator='euler')
@@ -317,7 +317,7 @@ def report(groups: dict, tests: int, duration: float, wall: float, command: str,
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    from swarm_robotarium.profiles import profile_params
+    from swarm_core.profiles import profile_params
     params = profile_params('gritsbot', integrator='euler')
     start = time.perf_counter()
     load_start = os.getloadavg()

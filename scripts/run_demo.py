@@ -41,7 +41,8 @@ import time
 
 from swarm_bringup.graph import GraphConfig, node_command, node_parameters, run_timeout
 from swarm_core.initial import arena_for
-from swarm_core.params import SwarmClfError, SwarmParams
+from swarm_core.params import SwarmClfError
+from swarm_core.profiles import PROFILE_NAMES, profile_params
 from swarm_core.strategies import STRATEGIES
 from swarm_ros.plant_registry import find_plant, plants
 from swarm_ros.topics import TRANSPORTS
@@ -66,6 +67,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     parser.add_argument('--bag-dir', default='bags', help='folder of bags (default bags)')
     parser.add_argument('--plant', default='simulator_node', choices=list(plants()),
                         help='the plant, an installed one (default simulator_node)')
+    parser.add_argument('--profile', default=PROFILE_NAMES[0], choices=PROFILE_NAMES,
+                        help='robot profile of swarm_core.profiles (default table1)')
     parser.add_argument('--timeout', type=float, default=None,
                         help='wall seconds before giving up (default: scaled with the '
                         'duration and N, swarm_bringup.graph.run_timeout)')
@@ -125,7 +128,8 @@ def main(argv=None) -> int:
             num_robots=args.num_robots, strategy=args.strategy, seed=args.seed,
             duration=args.duration, bag_dir=args.bag_dir, run_name=args.run_name,
             transport=args.transport, arena=arena_for(args.num_robots), plant=args.plant,
-            params=SwarmParams(integrator=find_plant(args.plant).integrator)))
+            params=profile_params(args.profile,
+                                  integrator=find_plant(args.plant).integrator)))
     except SwarmClfError as exc:
         print(f'run_demo: {exc}', file=sys.stderr)
         return 2

@@ -28,6 +28,7 @@ from swarm_bringup.experiment import main, run_experiment
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmClfError, SwarmParams
+from swarm_core.profiles import MODEL_FIELDS, PROFILE_NAMES, profile_params, profile_values
 from swarm_core.rollout import rollout
 from swarm_ros.domains import is_held, LOCK_DIR
 
@@ -91,3 +92,29 @@ def test_bad_options_name_what_is_wrong(tmp_path):
                        progress=False)
     with pytest.raises(SystemExit):
         main(['--name', 'x', '--arena', '3.2by2'])
+
+
+def test_the_profile_option_runs_the_graph_on_that_robot_model(tmp_path, capsys):
+    code = main(['--name', 'grits', '--runs', '1', '--duration', '1.0', '--seed', '2',
+                 '--profile', 'gritsbot', '--workers', '1', '--bag-dir', str(tmp_path),
+                 '--no-analysis'])
+    assert code == 0, capsys.readouterr().err
+    run = read_run(tmp_path / 'grits' / 'run_0')
+    recorded = run.run_info['parameters']
+    # What the nodes ran on: the profile's model (d_iw 0.11, not Table 1's 0.105).
+    assert {f: recorded[f] for f in MODEL_FIELDS} == profile_values('gritsbot')
+    assert recorded['d_iw'] != profile_values('table1')['d_iw']
+    params = profile_params('gritsbot')
+    steps = int(round(1.0 / params.T))
+    core = rollout(random_poses(6, seed=2, params=params), params, 'clf_ca', steps,
+                   observe=transmit_poses)
+    assert np.array_equal(run.switching.modes[:steps], core.modes)
+
+
+def test_the_profile_option_takes_the_profiles_names_only():
+    parser = experiment.build_parser()
+    assert parser.parse_args(['--name', 'x']).profile == PROFILE_NAMES[0] == 'table1'
+    for name in PROFILE_NAMES:
+        assert parser.parse_args(['--name', 'x', '--profile', name]).profile == name
+    with pytest.raises(SystemExit):
+        parser.parse_args(['--name', 'x', '--profile', 'khepera'])

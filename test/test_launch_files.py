@@ -46,6 +46,7 @@ from swarm_bringup import graph as wiring
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_clf_controller.markers_node import MarkersNode
 from swarm_core.params import SwarmClfError
+from swarm_core.profiles import MODEL_FIELDS, PROFILE_NAMES, profile_values
 from swarm_core.strategies import STRATEGIES
 from swarm_kinematic_sim.simulator_node import SimulatorNode
 from swarm_recorder.metrics_node import MetricsNode
@@ -424,6 +425,8 @@ def test_every_strategy_argument_takes_any_registered_strategy():
      'swarm_clf_controller has no executable control_node'),
     ('swarm_ros)/config/swarm.yaml"/>', 'swarm_ros)/config/swarm.yml"/>',
      'no parameter file'),
+    ('name="profile" default="table1"', 'name="profile" default="khepera"',
+     'no parameter file'),
     ('value="$(var seed)"', 'value="$(var sed)"', '$(var sed) has no <arg>'),
     ('default="clf_ca"', 'default="clf_cb"', "strategy = 'clf_cb' is not one of clf, clf_ca"),
     ('name="timing_mode" default="lockstep"', 'name="timing_mode" default="stepwise"',
@@ -495,8 +498,12 @@ def started(node: LaunchNode, values: dict[str, str]) -> bool:
     return resolve(node.condition, values).strip().lower() in ('true', '1')
 
 
-def start_nodes(launch: LaunchFile, values: dict[str, str], folder: Path) -> dict[str, dict]:
-    """Start each node of `launch` in-process as launched; return its parameter values."""
+def start_nodes(launch: LaunchFile, values: dict[str, str], folder: Path,
+                also: tuple[str, ...] = ()) -> dict[str, dict]:
+    """Start each node of `launch` in-process as launched; return its parameter values.
+
+    Those of its name/value params, and those named in `also`.
+    """
     out = {}
     for node in launch.nodes:
         if not started(node, values):
@@ -506,8 +513,9 @@ def start_nodes(launch: LaunchFile, values: dict[str, str], folder: Path) -> dic
                    args=[node.executable, *launch_ros_arguments(node, values, folder)])
         try:
             instance = NODE_CLASSES[node.executable](context=context)
-            out[node.executable] = {p.name: instance.get_parameter(p.name).value
-                                    for p in node.params if p.name}
+            names = [p.name for p in node.params if p.name] + list(also)
+            out[node.executable] = {name: instance.get_parameter(name).value
+                                    for name in names}
             out[node.executable]['(namespace)'] = instance.get_namespace()
             close = getattr(instance, 'close', None)
             if close is not None:
@@ -560,3 +568,23 @@ def test_a_file_after_the_launch_values_would_win(tmp_path):
     got = start_nodes(launch, values, tmp_path)
     assert got['controller_node']['num_robots'] == 6
     assert got['controller_node']['strategy'] == 'clf_ca'
+
+
+def test_the_profile_argument_gives_every_node_its_robot_model(tmp_path):
+    launch = parse_resolved(SOURCE_DIR / 'swarm.launch.xml')
+    assert launch.args['profile'].default == PROFILE_NAMES[0] == 'table1'
+    assert launch.args['profile'].choices == list(PROFILE_NAMES)
+    share = get_package_share_directory('swarm_ros')
+    for node in launch.nodes:
+        # swarm.yaml, then the profile's file (whose '/**' overrides swarm.yaml's).
+        files = [resolve(p.source, {'profile': 'gritsbot'}) for p in node.params
+                 if p.source is not None]
+        assert files == [f'{share}/config/swarm.yaml', f'{share}/config/gritsbot.yaml']
+    values = {**{n: a.default for n, a in launch.args.items()}, **RUN,
+              'bag_dir': str(tmp_path / 'bags'), 'profile': 'gritsbot'}
+    got = start_nodes(launch, values, tmp_path, also=MODEL_FIELDS)
+    expected = profile_values('gritsbot')
+    assert expected['d_iw'] != profile_values('table1')['d_iw']  # the file could lose
+    for node, params in got.items():
+        assert {f: params[f] for f in MODEL_FIELDS} == expected, node
+        assert params['num_robots'] == 9  # the launch values still win over both files

@@ -27,6 +27,7 @@ from ament_index_python.packages import get_package_prefix, get_packages_with_pr
 from conftest import WORKSPACE
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
+from swarm_core.profiles import PROFILE_NAMES
 from swarm_interfaces.msg import SwarmMetrics, SwitchingString
 
 PACKAGES = ('swarm_interfaces', 'swarm_core', 'swarm_ros', 'swarm_kinematic_sim',
@@ -86,8 +87,10 @@ def test_executables_are_where_ros2_run_looks(pkg, exe):
 
 
 def test_the_parameter_file_is_installed():
+    # swarm.yaml, and one file per robot profile (swarm_core.profiles).
     share = Path(get_package_prefix('swarm_ros')) / 'share' / 'swarm_ros' / 'config'
-    assert [p.name for p in share.glob('*.yaml')] == ['swarm.yaml']
+    assert sorted(p.name for p in share.glob('*.yaml')) == sorted(
+        ['swarm.yaml', *(f'{name}.yaml' for name in PROFILE_NAMES)])
 
 
 def test_python_is_the_venv_or_a_ros_install():

@@ -3,7 +3,8 @@
 
      The whole swarm graph: metrics_node (records the bag), controller_node and the
      plant (simulator_node, or plant:=<name> plant_package:=<package> for any installed
-     plant), each with the one parameter file and the run's values.
+     plant), each with the one parameter file, then its robot profile's (profile:=gritsbot:
+     config/gritsbot.yaml, whose '/**' section overrides swarm.yaml's), and the run's values.
        ros2 launch swarm_bringup swarm.launch.xml num_robots:=10 strategy:=sa seed:=3
      XML cannot look a plant's package up from its entry point, so both are arguments.
      A plant ignores the values it does not declare (arena_width with robotarium_plant).
@@ -25,6 +26,11 @@
     <choice value="per_robot"/>
     <choice value="batched"/>
     <choice value="both"/>
+  </arg>
+  <arg name="profile" default="table1"
+       description="Robot profile (swarm_core.profiles): config/&lt;profile&gt;.yaml of swarm_ros after swarm.yaml; table1 (the paper's) or gritsbot (the Robotarium's robot, V2's limits)">
+    <choice value="table1"/>
+    <choice value="gritsbot"/>
   </arg>
   <arg name="plant" default="simulator_node"
        description="The plant: an installed one (entry points swarm_clf.plants), e.g. simulator_node or robotarium_plant (then integrator:=euler in the parameter file)"/>
@@ -51,6 +57,7 @@
         namespace="$(var namespace)" output="screen"
         on_exit="shutdown">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
+    <param from="$(find-pkg-share swarm_ros)/config/$(var profile).yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
     <param name="transport" type="str" value="$(var transport)"/>
     <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
@@ -62,6 +69,7 @@
         namespace="$(var namespace)"
         output="screen">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
+    <param from="$(find-pkg-share swarm_ros)/config/$(var profile).yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
     <param name="transport" type="str" value="$(var transport)"/>
     <param name="strategy" type="str" value="$(var strategy)"/>
@@ -71,6 +79,7 @@
   <node pkg="swarm_clf_controller" exec="markers_node" name="markers_node"
         namespace="$(var namespace)" output="screen" if="$(var markers)">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
+    <param from="$(find-pkg-share swarm_ros)/config/$(var profile).yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
     <param name="transport" type="str" value="$(var transport)"/>
     <param name="pose_timeout" type="float" value="$(var pose_timeout)"/>
@@ -81,6 +90,7 @@
   <node pkg="$(var plant_package)" exec="$(var plant)" name="$(var plant)"
         namespace="$(var namespace)" output="screen" on_exit="shutdown">
     <param from="$(find-pkg-share swarm_ros)/config/swarm.yaml"/>
+    <param from="$(find-pkg-share swarm_ros)/config/$(var profile).yaml"/>
     <param name="num_robots" type="int" value="$(var num_robots)"/>
     <param name="transport" type="str" value="$(var transport)"/>
     <param name="seed" type="int" value="$(var seed)"/>

@@ -41,6 +41,7 @@ from typing import Sequence
 from swarm_bringup.cli_types import arena
 from swarm_bringup.graph import GraphConfig, node_parameters
 from swarm_core.params import SwarmClfError, SwarmParams
+from swarm_core.profiles import PROFILE_NAMES, profile_params
 from swarm_core.strategies import STRATEGIES
 from swarm_ros.domains import hold_process_domain
 from swarm_ros.plant_registry import find_plant, plants
@@ -154,6 +155,11 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--arena', type=arena, default=(3.2, 2.0), metavar='WxH',
                         help='initial positions uniform in this rectangle [m] (3.2x2.0, '
                              'the Robotarium arena)')
+    parser.add_argument('--profile', choices=PROFILE_NAMES, default=PROFILE_NAMES[0],
+                        help='robot model, a profile of swarm_core.profiles (its parameter '
+                             "file config/<profile>.yaml): table1, the paper's; gritsbot, "
+                             "the Robotarium's robot within its simulator V2's wheel speed "
+                             'limit (table1)')
     parser.add_argument('--integrator', choices=('exact', 'euler'), default=None,
                         help="integration of one period T (the plant's: exact; euler "
                              'with robotarium_plant, as rps integrates)')
@@ -183,7 +189,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     try:
         integrator = args.integrator or find_plant(args.plant).integrator
-        params = SwarmParams(integrator=integrator)
+        params = profile_params(args.profile, integrator=integrator)
         run_experiment(name=args.name, runs=args.runs, strategy=args.strategy,
                        shield=args.shield == 'on', num_robots=args.num_robots,
                        duration=args.duration, seed=args.seed, params=params,

@@ -114,7 +114,9 @@ class GraphConfig:
             exact law.
         seed: Seed of the random initial poses (ignored with `initial_poses`).
         duration: Simulated time [s]; the run has round(duration / T) steps.
-        params: Robot model (default: Table 1).
+        params: Robot model (default: Table 1). A named robot profile is
+            ``swarm_core.profiles.profile_params(name)``; every node gets these values
+            (`node_parameters`), over the parameter file's.
         target: clf_track target point [m], or None.
         initial_poses: Explicit initial poses, flat [x0, y0, th0, ...], or None.
         arena: Width and height of the initial-position rectangle [m].

@@ -28,7 +28,7 @@ time, so it also runs on PyPI's rps 0.0.0. The submission is one folder of flat 
   (and ``swarm_core___init__.py``), which a small import hook in the script loads as
   ``swarm_core.<module>``. They need numpy and scipy, which rps itself needs.
 
-The robot model is the GRITSbot profile (`swarm_robotarium.profiles`) with the Euler
+The robot model is the GRITSbot profile (`swarm_core.profiles`) with the Euler
 integrator, which is how rps integrates, so the shield's model is the plant's: its wheel
 base is V2's, its wheel speeds are within V2's limit under V2's conversion, and its
 shield keeps the axles apart so that V2's offset collision discs keep the guide's 15 cm.
@@ -52,9 +52,9 @@ from typing import Sequence
 import numpy as np
 from swarm_core.initial import closest_pair, random_poses
 from swarm_core.params import SwarmClfError, SwarmParams, validate_poses
+from swarm_core.profiles import GRITSBOT_COLLIDER
 from swarm_core.shield import OffsetCollider
-from swarm_robotarium.profiles import (GRITSBOT_COLLIDER, MAX_ROBOTS, MAX_WHEEL_VELOCITY,
-                                       V2, wheel_limit_excess)
+from swarm_robotarium.profiles import MAX_ROBOTS, MAX_WHEEL_VELOCITY, V2, wheel_limit_excess
 from swarm_robotarium.rps_plant import ARENA
 
 __all__ = ['INIT_POSITION_ERROR', 'MAIN_SCRIPT', 'ROOT_MODULES', 'core_modules',
@@ -278,7 +278,7 @@ def core_modules(roots: Sequence[str] = ROOT_MODULES) -> list[str]:
 
 def submission_params() -> SwarmParams:
     """Return the robot model of the submission: the GRITSbot profile, forward Euler."""
-    from swarm_robotarium.profiles import profile_params
+    from swarm_core.profiles import profile_params
 
     return profile_params('gritsbot', integrator='euler')
 

@@ -19,9 +19,22 @@ from __future__ import annotations
 
 import pytest
 from swarm_core.params import SwarmClfError
+from swarm_core.profiles import GRITSBOT_MODEL
 from swarm_robotarium.profiles import (GRITSBOT_COLLIDER, MAX_WHEEL_VELOCITY,
                                        profile_collider, profile_params, PROFILES, V2,
                                        v2_wheel_speeds, wheel_limit_excess)
+
+
+def test_swarm_cores_gritsbot_is_v2s():
+    # The robot model lives in swarm_core; V2 is transcribed from V2's source here.
+    assert GRITSBOT_MODEL.radius == V2['ROBOT_DIAMETER'] / 2
+    assert GRITSBOT_MODEL.wheel_base == V2['BASE_LENGTH']
+    assert GRITSBOT_MODEL.wheel_radius == V2['WHEEL_RADIUS']
+    assert GRITSBOT_MODEL.max_rim_speed == V2['MAX_LINEAR_VELOCITY']
+    assert GRITSBOT_MODEL.max_wheel_velocity == MAX_WHEEL_VELOCITY
+    assert GRITSBOT_MODEL.collision_diameter == V2['COLLISION_DIAMETER']
+    assert GRITSBOT_MODEL.collision_offset == V2['COLLISION_OFFSET']
+    assert profile_params('gritsbot').T == V2['TIME_STEP']
 
 
 def test_v2s_limit_and_conversion():
