@@ -33,6 +33,7 @@ import rclpy
 from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.task import Future
 from swarm_bringup.graph import GraphConfig, node_parameters, run_timeout
 from swarm_clf_controller.controller_node import ControllerNode
 from swarm_interfaces.msg import SwarmMetrics
@@ -40,6 +41,10 @@ from swarm_recorder.metrics_node import MetricsNode
 from swarm_ros.executors import make_executor
 from swarm_ros.plant import PlantNode
 from swarm_ros.plant_registry import find_plant
+
+IDLE_SLICE_S = 0.005
+"""Wall time [s] an idle executor waits before run_graph looks at the run again (its end,
+progress and wall timeout); about this much wall time is lost at the run's end."""
 
 
 @dataclass(frozen=True)
@@ -77,6 +82,21 @@ def plant_class(plant: str) -> Callable[..., PlantNode]:
     if not (isinstance(cls, type) and issubclass(cls, PlantNode)):
         raise TypeError(f'plant {plant}: {cls!r} is not a swarm_ros.plant.PlantNode')
     return cls
+
+
+def _wake_on_step(sim: PlantNode) -> list[Future]:
+    """Have `sim` complete the future in the returned list each time it publishes a step.
+
+    The list's holder replaces a completed future with a new one before it spins again.
+    """
+    stepped = [Future()]
+
+    def wake() -> None:
+        if not stepped[0].done():
+            stepped[0].set_result(sim.k)
+
+    sim.step_published = wake
+    return stepped
 
 
 def run_graph(config: GraphConfig, *,
@@ -132,16 +152,23 @@ def run_graph(config: GraphConfig, *,
         last = -1
         if wall_timeout is None:
             wall_timeout = run_timeout(config.duration, config.num_robots)
+        # One executor call runs every callback up to the next step, without coming back
+        # to Python between them (a spin_once each cost about 25 calls a step): the plant
+        # completes `stepped` as it publishes a step, and an idle executor returns after
+        # IDLE_SLICE_S (a stall, or the run's end).
+        stepped = _wake_on_step(sim)
         while not (sim.done and metrics.done):
-            executor.spin_once(timeout_sec=0.05)
+            executor.spin_until_future_complete(stepped[0], timeout_sec=IDLE_SLICE_S)
+            if stepped[0].done():
+                stepped[0] = Future()
             if progress is not None and sim.k != last:
                 last = sim.k
                 progress(sim.k, total)
             if time.perf_counter() - start > wall_timeout:
                 raise RuntimeError(
-                    f'lockstep run {config.run_name} did not finish within {wall_timeout:.0f} '
-                    f's: simulator {sim.waiting_for()}; controller at decision '
-                    f'{controller.decisions}; recorder {metrics.waiting_for()}')
+                    f'lockstep run {config.run_name} did not finish within '
+                    f'{wall_timeout:.0f} s: simulator {sim.waiting_for()}; controller at '
+                    f'decision {controller.decisions}; recorder {metrics.waiting_for()}')
         final = metrics.last_metrics
         bag_path = metrics.bag_path
         metrics.close()

@@ -419,7 +419,10 @@ class ControllerNode(SwarmNode):
                                 shield=shield, obstacles=obstacles, margins=margins,
                                 bounds=(self.bounds if shield_applies(self.strategy, shield)
                                         else None),
-                                kernel=self._values['kernel'])
+                                kernel=self._values['kernel'],
+                                shield_margin=(self._values['shield_margin']
+                                               if shield_applies(self.strategy, shield)
+                                               else 0.0))
             except _NotReady:
                 pass  # links: not every robot's pose has arrived yet, all mode 0
             except (SwarmClfError, ArithmeticError, ValueError) as exc:

@@ -64,6 +64,11 @@ CONTROLLER_SPECS = {
                    array_type=ParameterType.PARAMETER_DOUBLE_ARRAY),
     'bounds_margin': Spec(0.0, 'Collision shield: distance kept from the bounds, e.g. the '
                           'robot radius r [m]', 0.0, 100.0),
+    'shield_margin': Spec(0.0, "Collision shield: robust margin, a bound on each robot's "
+                          'pose error per period (pairs keep d_safe + 2 shield_margin apart, '
+                          "centres shield_margin further inside the bounds), e.g. a plant's "
+                          'declared_pose_error in simulator_info; 0: the exact shield [m]',
+                          0.0, 1.0),
     **_link_specs(),
     'kernel': Spec('auto', 'How clf_ca and clf_track evaluate the law: auto (compiled with '
                    'numba from N = 64), numpy, numba (exact, the same bits) or tree '

@@ -66,6 +66,19 @@ when the axle keeps `offset` further in.
 
 The guarantee assumes that the plant follows the model within one period: the shield is
 exact for the model's motion, not for wheel slip, latency or a pose error.
+
+A robust margin (`shield(..., margin=e)`) is a bound e [m] on each robot's position error
+over a period: how far its true centre may be, at any instant of the period, from the
+model's path from its measured pose (a plant's model mismatch per period, plus latency
+times the largest speed, plus the noise bound; e.g. mujoco_plant's
+`declared_pose_error`). Two robots' errors add up, so a pair's threshold is
+min(safety + 2 e, d0) and the rectangle's margin grows by e: a pair measured at least
+safety + 2 e apart keeps at least `safety` apart in truth over the period, and a centre
+that stays e inside the rectangle's margin in the model stays inside it in truth. What it
+cannot hold: an error beyond e (unbounded noise, latency beyond the declared, a
+collision), and a pair already measured closer than safety + 2 e, which the shield only
+keeps from coming closer in the model, so that in truth it may lose up to 2 e per period
+(mode 0 itself is only exact for the model).
 """
 
 from __future__ import annotations
@@ -81,7 +94,7 @@ from swarm_core.params import SwarmClfError, SwarmParams
 
 __all__ = ['Bounds', 'DENSE_MAX_N', 'OffsetCollider', 'STRAIGHT_RADIUS', 'ShieldResult',
            'TOLERANCE', 'collider_centres', 'shield', 'swept_extent', 'swept_min_distance',
-           'validate_bounds']
+           'validate_bounds', 'validate_margin']
 
 #: Up to this N every pair is a candidate (dense); above, candidates come from a KD-tree.
 DENSE_MAX_N = 64
@@ -220,6 +233,22 @@ def validate_bounds(bounds: Bounds | Sequence[float]) -> Bounds:
         raise SwarmClfError('bounds', bounds, 'xmin + margin <= xmax - margin and ymin + '
                             'margin <= ymax - margin (m)')
     return out
+
+
+def validate_margin(margin: float) -> float:
+    """Return the robust margin `margin` [m] as a float, or raise SwarmClfError.
+
+    Raises:
+        SwarmClfError: Not a finite number >= 0.
+
+    """
+    try:
+        value = float(margin)
+    except (TypeError, ValueError):
+        raise SwarmClfError('shield margin', margin, '0 <= margin < inf (m)') from None
+    if not (math.isfinite(value) and value >= 0.0):
+        raise SwarmClfError('shield margin', margin, '0 <= margin < inf (m)')
+    return value
 
 
 def swept_extent(start: np.ndarray, end: np.ndarray, moving: np.ndarray,
@@ -456,7 +485,8 @@ def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
            obstacles: np.ndarray | None = None,
            margins: np.ndarray | None = None,
            bounds: Bounds | Sequence[float] | None = None,
-           collider: OffsetCollider | None = None) -> ShieldResult:
+           collider: OffsetCollider | None = None,
+           margin: float = 0.0) -> ShieldResult:
     """Demote robots of a candidate string to mode 0 until the next period is safe.
 
     Args:
@@ -475,12 +505,16 @@ def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
             axle centres. Given, the axles keep at least its `axle_distance` apart (so
             the colliders keep `clearance`; `safety` and obstacles still apply to the
             axles) and `offset` further inside `bounds` (so the colliders keep inside).
+        margin: Robust margin, m (>= 0): a bound on each robot's position error per
+            period (see the module docstring). Pairs keep safety + 2 margin apart (after
+            the collider's axle distance), centres margin further inside `bounds`. 0: the
+            exact shield.
 
     Returns:
         ShieldResult with the safe string; see the module docstring for the choice.
 
     Raises:
-        SwarmClfError: For invalid bounds or collider.
+        SwarmClfError: For invalid bounds, collider or margin.
 
     """
     safety = params.d_safe if safety is None else float(safety)
@@ -490,6 +524,12 @@ def shield(poses: np.ndarray, sigma: np.ndarray, params: SwarmParams, *,
         if bounds is not None:
             bounds = validate_bounds(bounds)
             bounds = bounds._replace(margin=bounds.margin + collider.offset)
+    margin = validate_margin(margin)
+    if margin > 0.0:
+        safety += 2.0 * margin
+        if bounds is not None:
+            bounds = validate_bounds(bounds)
+            bounds = bounds._replace(margin=bounds.margin + margin)
     poses = np.asarray(poses, dtype=np.float64)
     sigma = np.asarray(sigma, dtype=np.bool_)
     shape = sigma.shape

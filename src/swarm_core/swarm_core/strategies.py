@@ -48,7 +48,7 @@ from swarm_core.laws import collision_avoidance_law, finish, KERNELS, LawResult,
 from swarm_core.params import SwarmClfError, SwarmParams, validate_poses
 from swarm_core.predictive import predictive_law
 from swarm_core.sa import sa_shielded
-from swarm_core.shield import Bounds, shield as apply_shield
+from swarm_core.shield import Bounds, shield as apply_shield, validate_margin
 
 __all__ = ['REGISTRY', 'STRATEGIES', 'Strategy', 'StrategyLaw', 'decide', 'get_strategy',
            'markdown_table', 'needs_target', 'register', 'shield_applies', 'unregister',
@@ -244,7 +244,7 @@ def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
            obstacles: np.ndarray | None = None,
            margins: np.ndarray | None = None,
            bounds: Bounds | Sequence[float] | None = None,
-           kernel: str = 'auto') -> LawResult:
+           kernel: str = 'auto', shield_margin: float = 0.0) -> LawResult:
     """Switching string of a strategy at the given poses.
 
     Args:
@@ -266,6 +266,9 @@ def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
             (`swarm_core.laws.KERNELS`): 'auto' (compiled from N = AUTO_MIN_N when numba
             is there), 'numpy', 'numba' (exact, the same strings), or 'tree' (O(N log N),
             approximate far field; clf_ca and clf_track).
+        shield_margin: The shield's robust margin, m (`swarm_core.shield.shield`'s
+            `margin`: a bound on each robot's position error per period); > 0 only where
+            the shield applies.
 
     Returns:
         LawResult; sigma is the shielded string, v_dot = sum sigma_i g_i of it, and
@@ -273,8 +276,8 @@ def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
         ('sa'), g, v and v_dot are NaN.
 
     Raises:
-        SwarmClfError: For an unknown strategy, a missing target, bounds without the
-            shield, or invalid inputs.
+        SwarmClfError: For an unknown strategy, a missing target, bounds or a margin
+            without the shield, or invalid inputs.
 
     """
     record = get_strategy(strategy)
@@ -284,6 +287,11 @@ def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
     if bounds is not None and not shielded:
         raise SwarmClfError('bounds', bounds, 'only with the shield of ' + ', '.join(
             repr(s.name) for s in _REGISTRY.values() if s.shielded) + ' (shield not False)')
+    shield_margin = validate_margin(shield_margin)
+    if shield_margin > 0.0 and not shielded:
+        raise SwarmClfError('shield_margin', shield_margin, 'only with the shield of '
+                            + ', '.join(repr(s.name) for s in _REGISTRY.values()
+                                        if s.shielded) + ' (shield not False)')
     if record.needs_target and target is None:
         raise SwarmClfError('target', None,
                             f'a point [x, y] (m) for strategy {record.name!r}')
@@ -292,7 +300,8 @@ def decide(strategy: str, poses: np.ndarray, params: SwarmParams,
     if not shielded:
         return law
     safe = apply_shield(validate_poses(poses), law.sigma, params, priority=law.g,
-                        obstacles=obstacles, margins=margins, bounds=bounds)
+                        obstacles=obstacles, margins=margins, bounds=bounds,
+                        margin=shield_margin)
     return finish(law.g, law.v, safe.sigma, safe.demoted)
 
 

@@ -35,7 +35,13 @@ from swarm_core.geometry import wrap_angle
 from swarm_core.params import SwarmParams
 from swarm_mujoco.model import MujocoSwarm, Physics
 
-__all__ = ['mismatch', 'period_errors']
+__all__ = ['MODEL_POSITION_ERROR', 'declared_pose_error', 'mismatch', 'period_errors']
+
+#: The largest position error of one period of physics against the kinematic model at
+#: the default constants (`Physics()`) and Table 1, without latency or noise [m]: 4.32 mm
+#: measured (docs/mujoco.md, mode 0 after a switch), rounded up to 4.4 mm. Not a bound for
+#: other constants: measure those with `period_errors`.
+MODEL_POSITION_ERROR = 0.0044
 
 
 def period_errors(params: SwarmParams, phys: Physics | None = None, *, periods: int = 300,
@@ -83,6 +89,49 @@ def period_errors(params: SwarmParams, phys: Physics | None = None, *, periods: 
         out['heading'][k] = np.abs(wrap_angle(poses[:, 2] - predicted[:, 2]))
         mode_log[k] = modes
     return {**out, 'mode': mode_log, 'switched': switched}
+
+
+def declared_pose_error(params: SwarmParams, latency: int = 0, noise_xy: float = 0.0,
+                        noise_theta: float = 0.0,
+                        model_error: float = MODEL_POSITION_ERROR) -> float:
+    """Return mujoco_plant's declared bound on each robot's position error per period [m].
+
+    The bound a robust shield takes (`swarm_core.shield.shield`'s margin, the controller's
+    shield_margin): how far a robot's true centre may be from the kinematic model's path
+    over one period from the pose as measured. The sum of:
+
+    - `model_error`: the physics against the model from the true pose;
+    - latency: the measured pose is `latency` periods old, so the centre has moved up to
+      latency T v_max since (v_max the largest centre speed of the two modes), and its
+      heading has turned up to latency T omega_max, which turns the period's chord
+      (at most v_max T long) by as much: latency T omega_max v_max T;
+    - noise: uniform on x and y within noise_xy each, so sqrt(2) noise_xy off the
+      centre, and on theta within noise_theta, which turns the chord by as much:
+      noise_theta v_max T.
+
+    With the default constants, a latency of 1 period and no noise it is 10.7 mm
+    (measured: 9.9 mm max), with 2 mm of noise and no latency 7.2 mm (measured 6.5 mm).
+
+    Args:
+        params: The robot model (its wheel speeds and T).
+        latency: Periods by which the poses are late (pose_latency).
+        noise_xy: Bound of the uniform noise on x and y [m] (pose_noise_xy).
+        noise_theta: Bound of the uniform noise on theta [rad] (pose_noise_theta).
+        model_error: The physics' own error per period [m] (default: measured at the
+            default constants).
+
+    Returns:
+        The bound [m]. It holds only for errors within these bounds: not for unbounded
+        noise, a latency beyond `latency`, contacts or constants other than those the
+        model error was measured at.
+
+    """
+    v_max = max(abs(params.v_t0), abs(params.v_t1))
+    w_max = max(abs(params.omega0), abs(params.omega1))
+    chord = v_max * params.T
+    late = latency * params.T * (v_max + w_max * chord)
+    noise = np.sqrt(2.0) * noise_xy + noise_theta * chord
+    return float(model_error + late + noise)
 
 
 def _stats(values: np.ndarray) -> dict[str, float]:

@@ -47,6 +47,7 @@ from typing import Callable
 from geometry_msgs.msg import TwistStamped
 import numpy as np
 from swarm_core.initial import random_poses
+from swarm_mujoco.mismatch import declared_pose_error
 from swarm_mujoco.model import MujocoSwarm, Physics
 from swarm_mujoco.specs import NODE_NAME, PHYSICS, SPECS
 from swarm_ros import topics
@@ -161,6 +162,9 @@ class MujocoPlantNode(PlantNode):
                 'command_input': v['command_input'],
                 'pose_latency': v['pose_latency'], 'pose_noise_xy': v['pose_noise_xy'],
                 'pose_noise_theta': v['pose_noise_theta'],
+                'declared_pose_error': declared_pose_error(
+                    self.params, int(v['pose_latency']), float(v['pose_noise_xy']),
+                    float(v['pose_noise_theta'])),
                 'contacts': physics.contacts.as_dict(),
             },
         }

@@ -78,7 +78,9 @@ def test_lost_bits_warn_and_a_stall_is_an_error_each_logged_once():
             bit.publish(Bool(data=True))
             spin_until(executor, lambda: False, timeout=0.05)
         assert spin_until(executor, lambda: got[-1].level == DiagnosticStatus.WARN)
-        assert got[-1].message == '1 robots lost their mode bits (zero twist)'
+        # Under load the same WARN may also name late periods ('1 of 39 periods late; ...').
+        assert got[-1].message.endswith('1 robots lost their mode bits (zero twist)'), \
+            got[-1].message
         assert {kv.key: kv.value for kv in got[-1].values}['robots without a bit'] == '2'
         # The process stalls 1 s (as under SIGSTOP): the late tick is an ERROR.
         time.sleep(1.0)

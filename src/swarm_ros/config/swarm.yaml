@@ -90,6 +90,7 @@
     stats_period: 10.0  # [s]
     bounds: []          # shield rectangle [xmin, xmax, ymin, ymax] [m]; empty: none
     bounds_margin: 0.0  # [m]
+    shield_margin: 0.0  # robust shield: bound on each pose's error per period [m]
     kernel: auto        # auto | numpy | numba | tree (clf_ca, clf_track)
     pose_delay: 0       # imperfect links [samples] (swarm_core.links)
     bit_delay: 0        # [samples]

@@ -55,7 +55,7 @@ from __future__ import annotations
 
 import json
 import time
-from typing import Any
+from typing import Any, Callable
 import uuid
 
 import numpy as np
@@ -101,8 +101,12 @@ class PlantNode(SwarmNode):
         done: True once the run's duration is over.
         run_id: Tells this run from any other (a restart, another graph), in the run's
             description.
+        step_published: Called (if set) each time a step's poses are out: the in-process
+            runner (swarm_bringup.lockstep) wakes on it instead of polling.
 
     """
+
+    step_published: Callable[[], None] | None = None
 
     def __init__(self, node_name: str, specs: dict[str, Spec], **kwargs: Any) -> None:
         """Declare `specs`, set up the poses of step 0 and the topics of the protocol.
@@ -305,6 +309,8 @@ class PlantNode(SwarmNode):
             self.get_logger().info(
                 f'step {self.k}' + (f' of {total}' if total else '')
                 + f': t = {self.k * self.params.T:.2f} s')
+        if self.step_published is not None:
+            self.step_published()
 
     def _advance(self) -> None:
         """Hold the latest bits over step k and publish step k + 1 (or finish)."""
