@@ -13,7 +13,8 @@ ENV := . tools/env.sh $(CURDIR)
 SRC_FILES := $(shell find src -type f -not -path '*/__pycache__/*' -not -name '*.pyc')
 
 # Main job options (make demo N=10 DURATION=60 STRATEGY=sa SEED=3 TRANSPORT=batched
-# PLANT=robotarium_plant: any installed plant, entry points swarm_clf.plants;
+# PLANT=robotarium_plant or PLANT=mujoco: any installed plant, by name or short name,
+# entry points swarm_clf.plants;
 # PROFILE=gritsbot: a robot profile of swarm_core.profiles)
 N ?= 6
 DURATION ?= 40.0
@@ -25,7 +26,7 @@ PLANT ?= simulator_node
 PROFILE ?= table1
 HOLD_DOMAIN := python -m swarm_ros.domains --if-unset --
 
-.PHONY: all venv build demo table2 robotarium predictive sweep test clean distclean
+.PHONY: all venv build demo table2 robotarium predictive sweep physics test clean distclean
 all: build
 
 ifeq ($(ROS_DISTRO),jazzy)
@@ -79,6 +80,14 @@ predictive: $(STAMPS)/build
 # on a local Dask cluster of 2 workers; resumes if interrupted) -> docs/sweep/.
 sweep: $(STAMPS)/build
 	$(ENV); python scripts/sweep.py
+
+# Beyond the paper (issue 21): the Table 2 set-up on the MuJoCo physics (clf_ca with the
+# exact and the robust shield, and SA; N = 6, 20, 50; pose latency 0-2 periods, noise 0 and
+# 2 mm), each cell beside the kinematic plant -> docs/physics/. Hours on 2 cores: it resumes
+# from docs/physics/runs/ where it stopped; PHYSICS_ARGS=--report-only writes the report.
+PHYSICS_ARGS ?=
+physics: $(STAMPS)/build
+	$(ENV); python scripts/physics.py $(PHYSICS_ARGS)
 
 # Every package of src/ with a test folder (a new plant package too, without an edit
 # here), core and glue first.

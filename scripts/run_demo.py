@@ -44,7 +44,7 @@ from swarm_core.initial import arena_for
 from swarm_core.params import SwarmClfError
 from swarm_core.profiles import PROFILE_NAMES, profile_params
 from swarm_core.strategies import STRATEGIES
-from swarm_ros.plant_registry import find_plant, plants
+from swarm_ros.plant_registry import find_plant, plant_argument, plants
 from swarm_ros.topics import TRANSPORTS
 
 #: Start order: the recorder and the controller listen before the plant talks (the plant
@@ -65,8 +65,10 @@ def parse_args(argv=None) -> argparse.Namespace:
                         help='per_robot topics (default), batched frames, or both')
     parser.add_argument('--run-name', default='demo', help='bag folder name (default demo)')
     parser.add_argument('--bag-dir', default='bags', help='folder of bags (default bags)')
-    parser.add_argument('--plant', default='simulator_node', choices=list(plants()),
-                        help='the plant, an installed one (default simulator_node)')
+    parser.add_argument('--plant', default='simulator_node', type=plant_argument,
+                        choices=list(plants()),
+                        help='the plant, an installed one, by name or short name '
+                        '(mujoco: mujoco_plant; default simulator_node)')
     parser.add_argument('--profile', default=PROFILE_NAMES[0], choices=PROFILE_NAMES,
                         help='robot profile of swarm_core.profiles (default table1)')
     parser.add_argument('--timeout', type=float, default=None,

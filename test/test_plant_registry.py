@@ -23,7 +23,9 @@ lockstep runner take it: adding a plant is one new package and no edit elsewhere
 
 from __future__ import annotations
 
+import argparse
 import importlib
+import importlib.util
 from pathlib import Path
 import sys
 import textwrap
@@ -32,7 +34,7 @@ from conftest import WORKSPACE
 import pytest
 from swarm_bringup import graph
 from swarm_core.params import SwarmClfError
-from swarm_ros.plant_registry import find_plant, Plant, plants
+from swarm_ros.plant_registry import find_plant, Plant, plant_argument, plant_name, plants
 
 TOY_SPECS = """
 from swarm_ros.plant_registry import Plant
@@ -176,3 +178,60 @@ def test_an_entry_point_that_is_no_plant_is_refused(tmp_path, monkeypatch):
     finally:
         for name in [m for m in sys.modules if m.startswith('toy_plant')]:
             del sys.modules[name]
+
+
+def test_a_plant_is_found_by_its_short_name():
+    assert plant_name('mujoco') == 'mujoco_plant'
+    assert find_plant('mujoco').package == 'swarm_mujoco'
+    assert plant_name('simulator') == 'simulator_node'
+    assert plant_name('robotarium') == 'robotarium_plant'
+    for name in plants():
+        assert plant_name(name) == name and find_plant(name).name == name
+    with pytest.raises(SwarmClfError, match=r'mujoco_plant \(mujoco\)'):
+        find_plant('gazebo')
+    for name in ('plant', '_plant', 'mujoco_', 'mujoco_node', 'swarm_mujoco'):
+        with pytest.raises(SwarmClfError, match='simulator_node'):
+            plant_name(name)
+
+
+def test_a_short_name_two_plants_share_is_refused(tmp_path, monkeypatch):
+    make_package(tmp_path, """
+        [swarm_clf.plants]
+        toy_plant = toy_plant.specs:PLANT
+        toy_node = toy_plant.twin:PLANT
+        """)
+    (tmp_path / 'toy_plant' / 'twin.py').write_text(
+        'import dataclasses\nfrom toy_plant.specs import PLANT as TOY\n'
+        "PLANT = dataclasses.replace(TOY, name='toy_node')\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    importlib.invalidate_caches()
+    try:
+        with pytest.raises(SwarmClfError, match='toy_node and toy_plant'):
+            find_plant('toy')
+        assert find_plant('toy_node').name == 'toy_node'
+        assert plant_name('toy_plant') == 'toy_plant' and plant_name('mujoco') == 'mujoco_plant'
+    finally:
+        for name in [m for m in sys.modules if m == 'toy_plant' or m.startswith('toy_plant.')]:
+            del sys.modules[name]
+
+
+def test_a_new_plant_is_found_by_its_short_name(toy_plant):
+    assert find_plant('toy').name == 'toy_plant'
+
+
+def test_the_runners_take_a_short_name(capsys):
+    parser = argparse.ArgumentParser()
+    parser.add_argument('--plant', type=plant_argument, choices=list(plants()))
+    assert parser.parse_args(['--plant', 'mujoco']).plant == 'mujoco_plant'
+    with pytest.raises(SystemExit):
+        parser.parse_args(['--plant', 'gazebo'])
+    assert 'robotarium_plant (robotarium)' in capsys.readouterr().err
+
+
+def test_make_demo_takes_a_short_name():
+    # make demo PLANT=mujoco: scripts/run_demo.py --plant mujoco.
+    spec = importlib.util.spec_from_file_location('run_demo',
+                                                  WORKSPACE / 'scripts' / 'run_demo.py')
+    run_demo = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(run_demo)
+    assert run_demo.parse_args(['--plant', 'mujoco']).plant == 'mujoco_plant'

@@ -44,7 +44,7 @@ from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.profiles import PROFILE_NAMES, profile_params
 from swarm_core.strategies import STRATEGIES
 from swarm_ros.domains import hold_process_domain
-from swarm_ros.plant_registry import find_plant, plants
+from swarm_ros.plant_registry import find_plant, plant_argument, plants
 
 _WORKER_DOMAIN: list[int] = []
 
@@ -165,6 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
                              'with robotarium_plant, as rps integrates)')
     found = plants()
     parser.add_argument('--plant', choices=list(found), default='simulator_node',
+                        type=plant_argument,
                         help='the plant, one of the installed ones: '
                              + '; '.join(f'{name}: {plant.description}'
                                          for name, plant in found.items())

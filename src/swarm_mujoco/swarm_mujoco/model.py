@@ -314,6 +314,9 @@ class MujocoSwarm:
         self._robot_of = np.full(model.ngeom, -1, dtype=np.int64)
         for i in range(self.n):
             self._robot_of[model.geom(BODY.format(i)).id] = i
+        # Wheel hinge angles in the order right_0, left_0, right_1, ...
+        self._hinge_qpos = np.array([model.jnt_qposadr[model.joint(f'hinge_{side}_{i}').id]
+                                     for i in range(self.n) for side in ('right', 'left')])
         # Actuators in the order right_0, left_0, right_1, ...
         self._ctrl_ids = np.array([model.actuator(f'servo_{side}_{i}').id
                                    for i in range(self.n) for side in ('right', 'left')])
@@ -356,6 +359,13 @@ class MujocoSwarm:
         # Continuous: the nearest angle to the last one read (less than pi per period).
         theta = self._theta + np.remainder(yaw - self._theta + np.pi, 2.0 * np.pi) - np.pi
         return np.column_stack([q[a], q[a + 1], theta])
+
+    def wheel_angles(self) -> np.ndarray:
+        """Return (N, 2) wheel hinge angles [rad] (right, left), 0 at step 0, unwrapped.
+
+        A wheel's angle grows as it rolls forwards: what an ideal encoder counts.
+        """
+        return self.data.qpos[self._hinge_qpos].reshape(self.n, 2)
 
     def wheel_set_points(self, v_r: np.ndarray, v_l: np.ndarray) -> np.ndarray:
         """Return (2N,) wheel speed set points [rad/s] of wheel speeds [m/s] (right, left)."""

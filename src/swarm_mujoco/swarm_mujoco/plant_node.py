@@ -25,9 +25,21 @@ the same poses, bit for bit.
 Poses are those of the free joints, optionally as a motion-capture system gives them:
 ``pose_latency`` periods late (the first steps repeat the initial poses) and with
 uniform noise bounded by ``pose_noise_xy`` and ``pose_noise_theta`` (from the seed; the
-poses of step 0 are exact). The physical contacts between robot discs (pairs, count,
-first time) are in ``/swarm/simulator_info`` under ``mujoco.contacts``: the description
-is published again when they change, at most once per simulated second, and at the end.
+poses of step 0 are exact; `swarm_mujoco.mocap`). The physical contacts between robot
+discs (pairs, count, first time) are in ``/swarm/simulator_info`` under
+``mujoco.contacts``: the description is published again when they change, at most once
+per simulated second, and at the end.
+With ``pose_qos`` sensor the poses go out best effort (`swarm_ros.qos.SENSOR_DATA_QOS`),
+as a motion-capture driver's: subscribers with pose_qos sensor take them, reliable ones do
+not match; realtime only, since lockstep must not drop a pose.
+
+With ``odometry``, each robot's wheel odometry goes out every period as nav_msgs/Odometry
+on ``<prefix>_<i>/odom``: its wheel encoders (the hinge angles) integrated with the
+unicycle model from its initial pose (`swarm_mujoco.odometry`), the twist its mean wheel
+speeds over the period. It drifts from the true pose as the wheels slip. Frame ``odom``
+(the world frame at step 0), child ``<prefix>_<i>/base_link``, the poses' QoS; stamped as
+the poses of step k + 1 in lockstep ((k + 1) T), in realtime with the node's time once
+the period's physics is done.
 
 With ``command_input`` cmd_vel, each robot's wheels follow its latest
 geometry_msgs/TwistStamped on ``<prefix>_<i>/cmd_vel`` (linear.x = v, angular.z =
@@ -40,29 +52,46 @@ realtime is the natural timing of this path.
 
 from __future__ import annotations
 
-from collections import deque
 import sys
 from typing import Callable
 
 from geometry_msgs.msg import TwistStamped
+from nav_msgs.msg import Odometry
 import numpy as np
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
+from swarm_core.geometry import yaw_to_quaternion
 from swarm_core.initial import random_poses
+from swarm_core.params import SwarmClfError
 from swarm_mujoco.mismatch import declared_pose_error
+from swarm_mujoco.mocap import Mocap
 from swarm_mujoco.model import MujocoSwarm, Physics
+from swarm_mujoco.odometry import WheelOdometry
 from swarm_mujoco.specs import NODE_NAME, PHYSICS, SPECS
 from swarm_ros import topics
+from swarm_ros.messages import time_from_ns
 from swarm_ros.node_main import run_node
 from swarm_ros.plant import PlantNode
-from swarm_ros.qos import COMMAND_QOS
-
-#: Stream of the seed's generator that draws the pose noise (the initial poses use the
-#: seed itself).
-NOISE_STREAM = 1
+from swarm_ros.qos import COMMAND_QOS, DATA_QOS, SENSOR_DATA_QOS
 
 
 def cmd_vel_topic(index: int, prefix: str = topics.DEFAULT_PREFIX) -> str:
     """Return robot `index`'s velocity command topic, ``<prefix>_<i>/cmd_vel``."""
     return f'{topics.mode_topic(index, prefix).rsplit("/", 1)[0]}/cmd_vel'
+
+
+def odom_topic(index: int, prefix: str = topics.DEFAULT_PREFIX) -> str:
+    """Return robot `index`'s wheel odometry topic, ``<prefix>_<i>/odom``."""
+    return f'{topics.mode_topic(index, prefix).rsplit("/", 1)[0]}/odom'
+
+
+#: frame_id of the odometry (the world frame at step 0, where odometry starts).
+ODOM_FRAME = 'odom'
+
+
+def base_frame(index: int, prefix: str = topics.DEFAULT_PREFIX) -> str:
+    """Return robot `index`'s body frame, ``<prefix>_<i>/base_link`` (the child frame)."""
+    return f'{prefix}_{index}/base_link'
 
 
 class MujocoPlantNode(PlantNode):
@@ -72,6 +101,9 @@ class MujocoPlantNode(PlantNode):
         physics: The pure plant (`swarm_mujoco.model.MujocoSwarm`).
         true_poses: (N, 3) poses of the physics at step k (what `poses` would be without
             latency and noise).
+        mocap: What turns `true_poses` into `poses` (`swarm_mujoco.mocap.Mocap`).
+        odometry: The wheel odometry (`swarm_mujoco.odometry.WheelOdometry`), or None
+            without parameter odometry.
 
     """
 
@@ -82,15 +114,23 @@ class MujocoPlantNode(PlantNode):
         phys = Physics(**{name: float(v[name]) for name in PHYSICS})
         self.physics = MujocoSwarm(self.poses, self.params, phys)
         self.true_poses = self.physics.poses
-        self._late: deque[np.ndarray] = deque(
-            [self.true_poses] * int(v['pose_latency']), maxlen=int(v['pose_latency']) or None)
-        self._noise = np.random.default_rng([int(v['seed']), NOISE_STREAM])
+        self.mocap = Mocap(int(v['pose_latency']), float(v['pose_noise_xy']),
+                           float(v['pose_noise_theta']), int(v['seed']))
+        self.mocap.start(self.true_poses)
         self._reported = self.physics.contacts.count
         self._reported_at = 0
         #: command_input cmd_vel: each robot's latest (v [m/s], omega [rad/s]).
         self.commands = np.zeros((self.physics.n, 2))
+        prefix = topics.check_prefix(v['robot_prefix'])
+        self.odometry: WheelOdometry | None = None
+        self._odom_pubs: list[Publisher] = []
+        if v['odometry']:
+            self.odometry = WheelOdometry(self.true_poses, self.physics.wheel_angles(),
+                                          phys.wheel_radius, self.params.d_iw)
+            self._odom_pubs = [self.create_publisher(Odometry, odom_topic(i, prefix),
+                                                     self.pose_qos())
+                               for i in range(self.physics.n)]
         if v['command_input'] == 'cmd_vel':
-            prefix = topics.check_prefix(v['robot_prefix'])
             for i in range(self.physics.n):
                 self.create_subscription(TwistStamped, cmd_vel_topic(i, prefix),
                                          self._command(i), COMMAND_QOS)
@@ -106,7 +146,23 @@ class MujocoPlantNode(PlantNode):
             f'{self.physics.substeps} physics steps of '
             f'{self.physics.model.opt.timestep * 1e3:.4g} ms per period, latency '
             f'{v["pose_latency"]} periods, noise {v["pose_noise_xy"]} m / '
-            f'{v["pose_noise_theta"]} rad, duration {v["duration"]} s')
+            f'{v["pose_noise_theta"]} rad, pose_qos {v["pose_qos"]}'
+            f'{", odometry" if self.odometry else ""}, duration {v["duration"]} s')
+
+    def pose_qos(self) -> QoSProfile:
+        """Return the poses' QoS: DATA_QOS, or SENSOR_DATA_QOS with pose_qos sensor.
+
+        Raises:
+            SwarmClfError: pose_qos sensor in lockstep, which must not drop a pose.
+
+        """
+        if self._values['pose_qos'] != 'sensor':
+            return DATA_QOS
+        if self.lockstep:
+            raise SwarmClfError(
+                'pose_qos', 'sensor', "'reliable' with timing_mode lockstep (lockstep must "
+                'not drop a pose; sensor, best effort, needs timing_mode realtime)')
+        return SENSOR_DATA_QOS
 
     def random_initial_poses(self, n: int) -> np.ndarray:
         """Return poses uniform in the arena_width x arena_height rectangle, from the seed."""
@@ -127,14 +183,9 @@ class MujocoPlantNode(PlantNode):
             self.true_poses = self.physics.drive(forward + half, forward - half)
         else:
             self.true_poses = self.physics.apply(modes)
-        measured = self.true_poses
-        if self._late.maxlen:
-            measured = self._late[0]  # the physics of pose_latency periods ago
-            self._late.append(self.true_poses)
-        v = self._values
-        if v['pose_noise_xy'] > 0.0 or v['pose_noise_theta'] > 0.0:
-            bound = np.array([v['pose_noise_xy'], v['pose_noise_xy'], v['pose_noise_theta']])
-            measured = measured + self._noise.uniform(-1.0, 1.0, measured.shape) * bound
+        if self.odometry is not None:
+            self._publish_odometry(self.odometry)
+        measured = self.mocap.measure(self.true_poses)
         contacts = self.physics.contacts
         every = max(1, int(round(1.0 / self.params.T)))
         final = self.final_step is not None and self.k + 1 >= self.final_step
@@ -147,6 +198,28 @@ class MujocoPlantNode(PlantNode):
             self._reported, self._reported_at = contacts.count, self.k + 1
             self.publish_info()
         return measured
+
+    def _publish_odometry(self, odometry: WheelOdometry) -> None:
+        """Take the encoders of the period just held; publish each robot's odometry."""
+        poses = odometry.update(self.physics.wheel_angles(), self.params.T)
+        # Stamped as the poses of step k + 1 (lockstep: (k + 1) T; realtime: now).
+        t_ns = ((self.k + 1) * self.period_ns if self.lockstep
+                else self.get_clock().now().nanoseconds)
+        stamp = time_from_ns(t_ns)
+        _, _, qz, qw = yaw_to_quaternion(poses[:, 2])
+        prefix = self._values['robot_prefix']
+        for i, pub in enumerate(self._odom_pubs):
+            msg = Odometry()
+            msg.header.stamp = stamp
+            msg.header.frame_id = ODOM_FRAME
+            msg.child_frame_id = base_frame(i, prefix)
+            msg.pose.pose.position.x = float(poses[i, 0])
+            msg.pose.pose.position.y = float(poses[i, 1])
+            msg.pose.pose.orientation.z = float(qz[i])
+            msg.pose.pose.orientation.w = float(qw[i])
+            msg.twist.twist.linear.x = float(odometry.twist[i, 0])
+            msg.twist.twist.angular.z = float(odometry.twist[i, 1])
+            pub.publish(msg)
 
     def extra_info(self) -> dict:
         """Return the arena, the physical constants and the contacts so far."""
@@ -161,7 +234,8 @@ class MujocoPlantNode(PlantNode):
                 'timestep': physics.model.opt.timestep,
                 'command_input': v['command_input'],
                 'pose_latency': v['pose_latency'], 'pose_noise_xy': v['pose_noise_xy'],
-                'pose_noise_theta': v['pose_noise_theta'],
+                'pose_noise_theta': v['pose_noise_theta'], 'pose_qos': v['pose_qos'],
+                'odometry': v['odometry'],
                 'declared_pose_error': declared_pose_error(
                     self.params, int(v['pose_latency']), float(v['pose_noise_xy']),
                     float(v['pose_noise_theta'])),

@@ -28,7 +28,7 @@ from __future__ import annotations
 from swarm_core.initial import ARENA_HEIGHT, ARENA_WIDTH
 from swarm_ros.plant_registry import arena_parameters, Plant
 from swarm_ros.ros_params import Spec
-from swarm_ros.wiring import plant_specs
+from swarm_ros.wiring import plant_specs, POSE_QOS_CHOICES
 
 __all__ = ['COMMAND_INPUTS', 'MUJOCO_SPECS', 'NODE_NAME', 'PHYSICS', 'PLANT', 'SPECS']
 
@@ -88,6 +88,14 @@ MUJOCO_SPECS: dict[str, Spec] = {
                           '(from the seed)', 0.0, 1.0, read_only=True),
     'pose_noise_theta': Spec(0.0, 'Bound of the uniform noise on each published theta '
                              '[rad] (from the seed)', 0.0, 3.0, read_only=True),
+    'pose_qos': Spec('reliable', 'QoS of the pose (and odometry) publishers: reliable (every '
+                     "pose, the graph's own) or sensor (best effort, keep last 5, as a "
+                     'motion-capture driver offers: reliable subscribers do not match it; '
+                     'realtime only)', choices=POSE_QOS_CHOICES, read_only=True),
+    'odometry': Spec(False, "Also publish each robot's wheel odometry, nav_msgs/Odometry "
+                     'on <prefix>_<i>/odom every period: the wheel encoders integrated with '
+                     'the unicycle model from the initial pose (drifts with slip)',
+                     read_only=True),
 }
 
 #: Every parameter mujoco_plant declares.
@@ -99,5 +107,5 @@ PLANT = Plant(
     name=NODE_NAME, package='swarm_mujoco', specs=SPECS,
     node_class='swarm_mujoco.plant_node:MujocoPlantNode',
     description='MuJoCo physics: differential-drive bodies with wheel servos, slip and '
-                'contacts; optional pose latency and noise',
+                'contacts; optional pose latency, noise, sensor QoS and wheel odometry',
     graph_parameters=arena_parameters(NODE_NAME))

@@ -62,6 +62,7 @@ import numpy as np
 from rclpy.clock import Clock, ClockType
 from rclpy.duration import Duration
 from rclpy.publisher import Publisher
+from rclpy.qos import QoSProfile
 from rclpy.subscription import Subscription
 from rclpy.timer import Timer
 from rosgraph_msgs.msg import Clock as ClockMsg
@@ -136,7 +137,7 @@ class PlantNode(SwarmNode):
         self.first_stamp_ns: int | None = 0 if self.lockstep else None
         self._created = time.monotonic()
         transport = v['transport']
-        self._poses_out = PoseOutput(self, n, prefix, transport)
+        self._poses_out = PoseOutput(self, n, prefix, transport, self.pose_qos())
         self._modes_in = ModeInput(self, n, prefix, transport, self._on_bit, self._on_frame)
         self._string_bits: np.ndarray | None = None
         self._string_sub: Subscription | None = None
@@ -186,6 +187,10 @@ class PlantNode(SwarmNode):
     def extra_info(self) -> dict[str, Any]:
         """Return what the plant adds to the run's description (JSON-serialisable)."""
         return {}
+
+    def pose_qos(self) -> QoSProfile:
+        """Return the QoS profile of the pose publishers (DATA_QOS; called in __init__)."""
+        return DATA_QOS
 
     def finish(self) -> None:
         """Say that the run is over (a subclass may report more)."""

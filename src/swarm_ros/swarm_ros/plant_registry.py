@@ -26,11 +26,14 @@ The record says everything the runners (swarm_bringup's run_graph, swarm_experim
 make demo) and the parameter-file check need: its package and executable, its full
 parameter table, its node class (a `swarm_ros.plant.PlantNode`, imported only when a run
 asks for it) and how a graph run's values become its own parameters. Adding a plant is a
-new package and nothing else: no edit here or in swarm_bringup.
+new package and nothing else: no edit here or in swarm_bringup. A runner takes a plant by
+its name or by its short name, the name without _plant or _node (mujoco for mujoco_plant)
+when no other plant has it (`plant_name`, `plant_argument`).
 """
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import dataclass
 import importlib
 from importlib.metadata import entry_points
@@ -39,10 +42,14 @@ from typing import Any, Callable, Mapping
 from swarm_core.params import SwarmClfError
 from swarm_ros.ros_params import Spec
 
-__all__ = ['arena_parameters', 'ENTRY_POINT_GROUP', 'Plant', 'find_plant', 'plants']
+__all__ = ['arena_parameters', 'ENTRY_POINT_GROUP', 'Plant', 'find_plant', 'plant_argument',
+           'plant_name', 'plants', 'short_name']
 
 #: The entry-point group plant packages declare their `Plant` records in.
 ENTRY_POINT_GROUP = 'swarm_clf.plants'
+
+#: What a plant's short name leaves out of its name (mujoco for mujoco_plant).
+SHORT_NAME_SUFFIXES = ('_plant', '_node')
 
 
 def _no_own_parameters(config: Any) -> dict[str, Any]:
@@ -121,15 +128,63 @@ def plants() -> dict[str, Plant]:
     return dict(sorted(found.items()))
 
 
-def find_plant(name: str) -> Plant:
-    """Return the installed plant `name`.
+def short_name(name: str) -> str | None:
+    """Return a plant's short name: `name` without its _plant or _node suffix, or None."""
+    for suffix in SHORT_NAME_SUFFIXES:
+        if name.endswith(suffix) and len(name) > len(suffix):
+            return name[:-len(suffix)]
+    return None
+
+
+def plant_name(name: str, found: Mapping[str, Plant] | None = None) -> str:
+    """Return the name of the installed plant `name` names: itself, or its short name's.
+
+    A short name (mujoco for mujoco_plant, simulator for simulator_node) is taken when
+    exactly one installed plant has it.
+
+    Args:
+        name: A plant's name or short name.
+        found: The installed plants (default `plants()`).
 
     Raises:
-        SwarmClfError: No plant of that name is installed (names the ones that are).
+        SwarmClfError: No installed plant has that name, or more than one that short
+            name (names the installed ones).
+
+    """
+    found = plants() if found is None else found
+    if name in found:
+        return name
+    matches = [full for full in found if short_name(full) == name]
+    if len(matches) == 1:
+        return matches[0]
+    if matches:
+        raise SwarmClfError('plant', name, 'a short name of one plant only, not of '
+                            f'{" and ".join(matches)}: give the full name')
+    shorts = [f'{full} ({short_name(full)})' if short_name(full) else full for full in found]
+    raise SwarmClfError('plant', name, 'one of the installed plants (entry points '
+                        f'{ENTRY_POINT_GROUP}), by name or short name: ' + ', '.join(shorts))
+
+
+def plant_argument(name: str) -> str:
+    """Return `plant_name(name)`, as an argparse ``type`` (its error is the parser's).
+
+    Raises:
+        argparse.ArgumentTypeError: `name` names no installed plant, or several.
+
+    """
+    try:
+        return plant_name(name)
+    except SwarmClfError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def find_plant(name: str) -> Plant:
+    """Return the installed plant `name` (its name, or its short name: `plant_name`).
+
+    Raises:
+        SwarmClfError: No plant of that name is installed (names the ones that are), or
+            a short name that more than one has.
 
     """
     found = plants()
-    if name not in found:
-        raise SwarmClfError('plant', name, 'one of the installed plants (entry points '
-                            f'{ENTRY_POINT_GROUP}): ' + ', '.join(found))
-    return found[name]
+    return found[plant_name(name, found)]

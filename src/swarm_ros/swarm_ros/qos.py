@@ -62,6 +62,17 @@ SENSOR_POSE_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
+#: Poses (and odometry) a plant publishes as a motion-capture or odometry driver does
+#: (mujoco_plant's pose_qos sensor): rclpy's qos_profile_sensor_data (best effort,
+#: volatile, keep last 5), so a late pose is dropped rather than resent. SENSOR_POSE_QOS
+#: subscriptions take it; DATA_QOS ones (reliable) do not match it. Realtime only.
+SENSOR_DATA_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=5,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
 #: Velocity commands to a robot's base (/<prefix>_<i>/cmd_vel): reliable, which both
 #: reliable subscribers (ros2_control's diff_drive_controller takes the system default,
 #: reliable) and best-effort ones match, and which lets the last zero command be
