@@ -45,7 +45,8 @@ For every run the metrics are recomputed from the recorded poses and compared wi
 recorded /swarm/metrics (relative tolerance 1e-9); mismatches are reported.
 
 Printed: the summary per strategy and N: mean/min/max/std of the final delta, delta~,
-eta and kappa, the time to kappa = 1, the minimum distance and the collision count.
+eta and kappa, the time to kappa = 1, the minimum distance and the collision count
+(and, for a physics plant that reports them, the physical contacts between robot bodies).
 Written with --out DIR: DIR/summary.csv (one row per strategy and N), DIR/runs.csv
 (one row per run), DIR/summary.json (both), DIR/timeseries_<strategy>_n<N>_<run>.csv
 (the chosen run's kappa, delta, delta~, eta, V, V-dot and Sigma over time) and, with
@@ -251,6 +252,9 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                   f'{describe_completeness(s)}, '
                   f'metrics check: {s.metrics_checked} samples, '
                   f'{s.metrics_mismatches} mismatches\n')
+        if s.contacts is not None:
+            out.write(f'run {s.name}: {s.collisions} collisions (centres closer than 2 r), '
+                      f'{_contacts_text(s)}\n')
     out.flush()
 
     out_dir = args.out
@@ -301,6 +305,15 @@ def _run(args: argparse.Namespace, out: TextIO, err: TextIO) -> int:
                         or any(s.metrics_mismatches for s in summaries)):
         return EXIT_STRICT
     return EXIT_OK
+
+
+def _contacts_text(summary) -> str:
+    """Return e.g. ``2 physical contacts (3 physics steps, first at 1.234 s, pairs 0-1)``."""
+    if not summary.contacts:
+        return '0 physical contacts between robot bodies'
+    return (f'{summary.contacts} physical contacts between robot bodies '
+            f'({summary.contact_steps} physics steps, first at '
+            f'{summary.contact_first_time:.3f} s, pairs {summary.pairs_text()})')
 
 
 def _figures(runs, series, members, chosen, out_dir, suffix, report) -> list[Path]:

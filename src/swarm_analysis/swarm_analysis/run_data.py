@@ -18,7 +18,8 @@
 damaged bags), its run description (`swarm_analysis.bag_metadata`, which describes the
 bag layout), and joins them into a `RunData`: the complete pose sets (every robot's pose
 at one stamp, joined by the graph's one pose-set join, `PoseCollector`), the controller's
-decisions (`SwitchingSeries`) and the recorder's metrics (`MetricsSeries`). What could
+decisions (`SwitchingSeries`), the recorder's metrics (`MetricsSeries`) and, from a
+physics plant, the physical contacts between robot bodies (`PhysicalContacts`). What could
 not be read or joined is in ``RunData.warnings`` and ``RunData.damage``;
 ``RunData.status`` (`swarm_analysis.bag_faults`) says whether the bag holds the whole
 run.
@@ -48,6 +49,7 @@ from swarm_ros.cdr import POSE_ROW_DECODERS
 __all__ = [
     'METRIC_FLOAT_FIELDS',
     'MetricsSeries',
+    'PhysicalContacts',
     'RunData',
     'SwitchingSeries',
     'read_run',
@@ -129,6 +131,59 @@ class MetricsSeries:
         return int(self.t.shape[0])
 
 
+@dataclasses.dataclass(frozen=True)
+class PhysicalContacts:
+    """The physical contacts between robot bodies of a run, as its plant reported them.
+
+    A physics plant (mujoco_plant) counts the contacts its engine finds between robot
+    discs and reports them in ``/swarm/simulator_info`` (under ``<plant>.contacts``, e.g.
+    ``mujoco.contacts``, or ``contacts``); the last description of the run holds them
+    all. A kinematic plant (simulator_node, rps) reports none: its runs have no such
+    record, only the distance-based collisions of the poses.
+
+    Attributes:
+        count: Contact onsets: a pair that touches at a physics step and did not at the
+            step before counts once.
+        steps: Physics steps at which any pair touched.
+        first_time: Time of the first contact [s, run time from step 0], None if none.
+        pairs: (i, j, first time [s]) of each pair (i < j) that ever touched.
+
+    """
+
+    count: int
+    steps: int
+    first_time: float | None
+    pairs: tuple[tuple[int, int, float], ...]
+
+    @classmethod
+    def from_record(cls, record: Any) -> PhysicalContacts:
+        """Return the contacts of a plant's record (``Contacts.as_dict()`` of swarm_mujoco).
+
+        Raises:
+            ValueError: `record` is not such a record.
+
+        """
+        if not isinstance(record, Mapping):
+            raise ValueError(f'not a mapping: {record!r:.60}')
+        count, steps, first = record.get('count'), record.get('steps', 0), \
+            record.get('first_time')
+        for name, value in (('count', count), ('steps', steps)):
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f'{name} = {value!r:.60} is not a count')
+        if first is not None and (isinstance(first, bool) or not isinstance(
+                first, (int, float)) or not np.isfinite(first)):
+            raise ValueError(f'first_time = {first!r:.60} is not a time')
+        pairs = []
+        for pair in record.get('pairs', ()):
+            if not (isinstance(pair, (list, tuple)) and len(pair) == 3
+                    and all(isinstance(i, int) and not isinstance(i, bool) for i in pair[:2])
+                    and isinstance(pair[2], (int, float)) and not isinstance(pair[2], bool)):
+                raise ValueError(f'pair {pair!r:.60} is not [i, j, first time]')
+            pairs.append((int(pair[0]), int(pair[1]), float(pair[2])))
+        return cls(int(count), int(steps), None if first is None else float(first),
+                   tuple(pairs))
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class RunData:
     """Everything `read_run` recovered from one bag.
@@ -158,6 +213,9 @@ class RunData:
         damage: What was lost on reading, one phrase each: lost chunks (with their
             time ranges), a cut file, topics of the wrong type.
         lost_chunks: The chunks that could not be read.
+        contacts: The physical contacts between robot bodies, from the last
+            ``/swarm/simulator_info`` that reports them; None when the plant reported
+            none (a kinematic plant).
 
     """
 
@@ -179,6 +237,7 @@ class RunData:
     completeness: dict[str, Any] | None = None
     damage: tuple[str, ...] = ()
     lost_chunks: tuple[LostChunk, ...] = ()
+    contacts: PhysicalContacts | None = None
 
     @property
     def status(self) -> BagStatus:
@@ -249,6 +308,37 @@ def _simulator_info(msgs: list[RawMessage], deser: Callable,
             except Exception:  # noqa: BLE001 (not JSON: not ours)
                 return None
             return info if isinstance(info, dict) else None
+    return None
+
+
+def _contacts_record(info: Mapping[str, Any]) -> Any:
+    """Return the contacts record of a plant's description (None: it has none)."""
+    plant = info.get('plant')
+    for section in (info, info.get(plant) if isinstance(plant, str) else None):
+        if isinstance(section, Mapping) and section.get('contacts') is not None:
+            return section['contacts']
+    return None
+
+
+def _physical_contacts(msgs: list[RawMessage], deser: Callable, topic: str,
+                       warnings: list[str], path: Path) -> PhysicalContacts | None:
+    """Return the contacts of the last description on `topic` that reports them."""
+    for m in reversed(msgs):
+        if m.topic != topic:
+            continue
+        try:
+            info = json.loads(deser(m.data, m.msgtype).data)
+        except Exception:  # noqa: BLE001 (not JSON: not ours)
+            continue
+        record = _contacts_record(info) if isinstance(info, dict) else None
+        if record is None:
+            continue
+        try:
+            return PhysicalContacts.from_record(record)
+        except ValueError as err:
+            warnings.append(f'{path}: the contacts in {topic} are unreadable ({err}); '
+                            'physical contacts unknown')
+            return None
     return None
 
 
@@ -478,13 +568,15 @@ def read_run(path: str | Path) -> RunData:
     stamps, poses = _poses(by_robot, frames, n, warnings, path)
     switching = _switching_series(switching_msgs, source.deserialize, n, warnings, path)
     metrics = _metrics_series(metrics_msgs, source.deserialize, warnings, path)
+    contacts = _physical_contacts(msgs, source.deserialize,
+                                  names[topics.SIMULATOR_INFO_TOPIC], warnings, path)
     return RunData(
         path=path, run_info=run_info, num_robots=n, robot_prefix=prefix, namespace=namespace,
         pose_stamps_ns=stamps, t=stamps * 1e-9, poses=poses, switching=switching,
         metrics=metrics, mode_counts=mode_counts, topic_counts=topic_counts,
         source=source.kind, complete=not damage, warnings=tuple(warnings),
         completeness=run_info.get('completeness'), damage=tuple(damage),
-        lost_chunks=source.lost)
+        lost_chunks=source.lost, contacts=contacts)
 
 
 def _expected_types(names: Mapping[str, str], pose_topics: Mapping[str, int],

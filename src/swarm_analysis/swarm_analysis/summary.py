@@ -35,7 +35,12 @@ pair of robots starting to overlap, i.e. closer than 2 r, counted from the poses
 file, a lost chunk, a topic of the wrong type, no sample), ``warnings`` (count; the
 texts in JSON), ``completeness`` ("complete", "incomplete", or "unknown" for a sound bag
 whose recorder wrote no completeness record) and ``missing`` (what the bag misses, one
-line, "; " between the items; empty if nothing).
+line, "; " between the items; empty if nothing). Where the plant reports the physical
+contacts between robot bodies (a physics plant, e.g. mujoco_plant, in its last
+/swarm/simulator_info), after ``collision_steps``: ``contacts`` (contact onsets),
+``contact_steps`` (physics steps with a contact), ``contact_first_time`` [s] (null/empty
+if none) and ``contact_pairs`` (JSON: ``[[i, j, first time], ...]``; CSV: ``i-j`` pairs,
+"; " between them); null/empty for a run whose plant reports none.
 
 Per group (``summary.csv``: one row per strategy and N; ``summary.json`` ``groups[]``):
 ``strategy``, ``num_robots``, ``runs``, ``incomplete_runs``, then for each of ``delta``,
@@ -43,12 +48,17 @@ Per group (``summary.csv``: one row per strategy and N; ``summary.json`` ``group
 reached kappa = 1) and ``min_distance`` (per-run minima) the columns ``<name>_mean``,
 ``<name>_min``, ``<name>_max``, ``<name>_std`` (population std); then ``runs_kappa1``
 (runs that reached kappa = 1), ``collisions_total`` (events over all runs),
-``runs_with_collision``, ``metrics_mismatches`` (total). In JSON a group holds the same
-values with the statistics nested: ``{"delta": {"mean": .., "min": .., "max": ..,
-"std": ..}, ...}``. ``summary.json`` is ``{"schema": "swarm_clf.summary/1", "groups":
-[...], "runs": [...], "errors": ["<path>: <why it could not be read>", ...], "refused":
-["<path>: <why it was left out of its group>", ...]}``; NaN is written as null. A run
-refused from its group (an incomplete bag among several, see ``swarm_analyze
+``runs_with_collision``, then, where a run reports physical contacts,
+``contacts_total`` (contact onsets over the runs that report them) and
+``runs_with_contact`` (null in a group none of whose runs reports them), then
+``metrics_mismatches`` (total). The contact keys are in a summary only when one of its
+runs reports contacts: the summaries of kinematic runs are as they were. In JSON a
+group holds the same values with the statistics nested: ``{"delta": {"mean": ..,
+"min": .., "max": .., "std": ..}, ...}``. ``summary.json`` is ``{"schema":
+"swarm_clf.summary/1", "groups": [...], "runs": [...], "errors": ["<path>: <why it
+could not be read>", ...], "refused": ["<path>: <why it was left out of its group>",
+...]}``; NaN is written as null. A run refused from its group (an incomplete bag among
+several, see ``swarm_analyze
 --accept-incomplete``) is in neither ``groups`` nor ``runs``.
 """
 
@@ -70,6 +80,8 @@ from swarm_analysis.bag_errors import BagError
 from swarm_analysis.run_data import read_run, RunData
 
 __all__ = [
+    'CONTACT_GROUP_FIELDS',
+    'CONTACT_RUN_FIELDS',
     'GroupSummary',
     'RunSummary',
     'SUMMARY_SCHEMA',
@@ -93,6 +105,10 @@ __all__ = [
 SUMMARY_SCHEMA = 'swarm_clf.summary/1'
 #: Per-group statistics of the summary, in table order.
 STAT_FIELDS = ('delta', 'delta_tilde', 'eta', 'kappa', 'time_to_kappa1', 'min_distance')
+#: Per-run fields of the physical contacts (after ``collision_steps``), where known.
+CONTACT_RUN_FIELDS = ('contacts', 'contact_steps', 'contact_first_time', 'contact_pairs')
+#: Per-group fields of the physical contacts (after ``runs_with_collision``), where known.
+CONTACT_GROUP_FIELDS = ('contacts_total', 'runs_with_contact')
 
 
 # -- one run: its summary ---------------------------------------------------------------
@@ -124,12 +140,29 @@ class RunSummary:
     warnings: tuple[str, ...]
     completeness: str = 'complete'
     missing: str = ''
+    contacts: int | None = None
+    contact_steps: int | None = None
+    contact_first_time: float | None = math.nan
+    contact_pairs: tuple[tuple[int, int, float], ...] | None = None
 
-    def as_dict(self) -> dict[str, Any]:
-        """Return the fields as a JSON-ready dict (NaN -> None)."""
+    def as_dict(self, contacts: bool | None = None) -> dict[str, Any]:
+        """Return the fields as a JSON-ready dict (NaN -> None).
+
+        Args:
+            contacts: Whether to give the contact fields (`CONTACT_RUN_FIELDS`, null
+                where unknown); None: only where this run reports contacts.
+
+        """
         out = dataclasses.asdict(self)
         out['warnings'] = list(self.warnings)
-        return {k: _json_value(v) for k, v in out.items()}
+        if self.contact_pairs is not None:
+            out['contact_pairs'] = [list(pair) for pair in self.contact_pairs]
+        fields = run_fields(self.contacts is not None if contacts is None else contacts)
+        return {k: _json_value(out[k]) for k in fields}
+
+    def pairs_text(self) -> str:
+        """Return the pairs that touched as ``i-j`` joined by "; " ('' if none or unknown)."""
+        return '; '.join(f'{i}-{j}' for i, j, _ in self.contact_pairs or ())
 
 
 def summarize_run(run: RunData, *, check: bool = True,
@@ -171,6 +204,11 @@ def summarize_run(run: RunData, *, check: bool = True,
     def last(values: np.ndarray) -> float:
         return float(values[-1]) if values.size else math.nan
 
+    touched = run.contacts
+    contacts: dict[str, Any] = {} if touched is None else {
+        'contacts': touched.count, 'contact_steps': touched.steps,
+        'contact_first_time': math.nan if touched.first_time is None else touched.first_time,
+        'contact_pairs': touched.pairs}
     return RunSummary(
         path=str(run.path), name=run.path.name, strategy=run.strategy,
         num_robots=run.num_robots, seed=run.seed, steps=len(series),
@@ -181,7 +219,7 @@ def summarize_run(run: RunData, *, check: bool = True,
         collisions=events, collision_steps=steps, min_distance=min_distance,
         metrics_checked=checked, metrics_mismatches=mismatched, complete=status.complete,
         warnings=tuple(warnings), completeness=status.state,
-        missing='; '.join(status.problems))
+        missing='; '.join(status.problems), **contacts)
 
 
 def _nanmin(values: np.ndarray) -> float:
@@ -274,9 +312,23 @@ class GroupSummary:
     collisions_total: int
     runs_with_collision: int
     metrics_mismatches: int
+    contacts_total: int | None = None
+    runs_with_contact: int | None = None
 
-    def as_dict(self) -> dict[str, Any]:
-        """Return the JSON form (statistics nested, NaN -> None)."""
+    def _contact_values(self, contacts: bool | None) -> dict[str, Any]:
+        if not (self.contacts_total is not None if contacts is None else contacts):
+            return {}
+        return {'contacts_total': self.contacts_total,
+                'runs_with_contact': self.runs_with_contact}
+
+    def as_dict(self, contacts: bool | None = None) -> dict[str, Any]:
+        """Return the JSON form (statistics nested, NaN -> None).
+
+        Args:
+            contacts: Whether to give the contact fields (`CONTACT_GROUP_FIELDS`, null
+                where unknown); None: only where a run of the group reports contacts.
+
+        """
         out: dict[str, Any] = {
             'strategy': self.strategy, 'num_robots': self.num_robots, 'runs': self.runs,
             'incomplete_runs': self.incomplete_runs}
@@ -284,11 +336,17 @@ class GroupSummary:
             out[name] = {k: _json_value(v) for k, v in self.stats[name].items()}
         out.update(runs_kappa1=self.runs_kappa1, collisions_total=self.collisions_total,
                    runs_with_collision=self.runs_with_collision,
+                   **self._contact_values(contacts),
                    metrics_mismatches=self.metrics_mismatches)
         return out
 
-    def as_row(self) -> dict[str, Any]:
-        """Return the flat CSV form: ``<name>_mean``, ``<name>_min``, ... columns."""
+    def as_row(self, contacts: bool | None = None) -> dict[str, Any]:
+        """Return the flat CSV form: ``<name>_mean``, ``<name>_min``, ... columns.
+
+        Args:
+            contacts: As in `as_dict`.
+
+        """
         row: dict[str, Any] = {'strategy': self.strategy, 'num_robots': self.num_robots,
                                'runs': self.runs, 'incomplete_runs': self.incomplete_runs}
         for name in STAT_FIELDS:
@@ -296,6 +354,7 @@ class GroupSummary:
                 row[f'{name}_{stat}'] = self.stats[name][stat]
         row.update(runs_kappa1=self.runs_kappa1, collisions_total=self.collisions_total,
                    runs_with_collision=self.runs_with_collision,
+                   **self._contact_values(contacts),
                    metrics_mismatches=self.metrics_mismatches)
         return row
 
@@ -309,10 +368,17 @@ class Summary:
     errors: tuple[str, ...]
     refused: tuple[str, ...] = ()
 
+    @property
+    def contacts_known(self) -> bool:
+        """Return True when a run reports physical contacts (the summary has their keys)."""
+        return any(r.contacts is not None for r in self.runs)
+
     def as_dict(self) -> dict[str, Any]:
         """Return the JSON document (schema in the module docstring)."""
-        return {'schema': SUMMARY_SCHEMA, 'groups': [g.as_dict() for g in self.groups],
-                'runs': [r.as_dict() for r in self.runs], 'errors': list(self.errors),
+        known = self.contacts_known
+        return {'schema': SUMMARY_SCHEMA,
+                'groups': [g.as_dict(known) for g in self.groups],
+                'runs': [r.as_dict(known) for r in self.runs], 'errors': list(self.errors),
                 'refused': list(self.refused)}
 
 
@@ -348,13 +414,16 @@ def summarize(runs: Sequence[RunSummary], errors: Sequence[str] = (),
     for strategy, n in keys:
         members = [r for r in runs if (r.strategy, r.num_robots) == (strategy, n)]
         stats = {name: _stats(getattr(r, name) for r in members) for name in STAT_FIELDS}
+        touched = [r.contacts for r in members if r.contacts is not None]
         groups.append(GroupSummary(
             strategy=strategy, num_robots=n, runs=len(members),
             incomplete_runs=sum(not r.complete for r in members), stats=stats,
             runs_kappa1=sum(math.isfinite(r.time_to_kappa1) for r in members),
             collisions_total=sum(r.collisions for r in members),
             runs_with_collision=sum(r.collisions > 0 for r in members),
-            metrics_mismatches=sum(r.metrics_mismatches for r in members)))
+            metrics_mismatches=sum(r.metrics_mismatches for r in members),
+            contacts_total=sum(touched) if touched else None,
+            runs_with_contact=sum(c > 0 for c in touched) if touched else None))
     return Summary(tuple(groups), tuple(runs), tuple(errors), tuple(refused))
 
 
@@ -388,6 +457,9 @@ def summary_table(summary: Summary) -> str:
             out.write(line + '\n')
         out.write(f'  collisions: {g.collisions_total} in total, {g.runs_with_collision} '
                   'runs with a collision\n')
+        if g.contacts_total is not None:
+            out.write(f'  contacts: {g.contacts_total} physical contacts between robot '
+                      f'bodies in total, {g.runs_with_contact} runs with a contact\n')
     if summary.errors:
         out.write(f'{len(summary.errors)} bag(s) could not be read\n')
     if summary.refused:
@@ -421,23 +493,29 @@ def _write_csv(rows: list[dict[str, Any]], fields: list[str], path: str | Path) 
     return path
 
 
-def group_fields() -> list[str]:
-    """Return the column names of summary.csv, in order."""
+def group_fields(contacts: bool = False) -> list[str]:
+    """Return the column names of summary.csv, in order (with the contact columns)."""
     fields = ['strategy', 'num_robots', 'runs', 'incomplete_runs']
     fields += [f'{name}_{stat}' for name in STAT_FIELDS
                for stat in ('mean', 'min', 'max', 'std')]
-    return fields + ['runs_kappa1', 'collisions_total', 'runs_with_collision',
-                     'metrics_mismatches']
+    fields += ['runs_kappa1', 'collisions_total', 'runs_with_collision']
+    return fields + list(CONTACT_GROUP_FIELDS if contacts else ()) + ['metrics_mismatches']
 
 
-def run_fields() -> list[str]:
-    """Return the column names of runs.csv, in order."""
-    return [f.name for f in dataclasses.fields(RunSummary)]
+def run_fields(contacts: bool = False) -> list[str]:
+    """Return the column names of runs.csv, in order (with the contact columns)."""
+    fields = [f.name for f in dataclasses.fields(RunSummary)
+              if f.name not in CONTACT_RUN_FIELDS]
+    if contacts:
+        at = fields.index('collision_steps') + 1
+        fields[at:at] = CONTACT_RUN_FIELDS
+    return fields
 
 
 def write_summary_csv(summary: Summary, path: str | Path) -> Path:
     """Write summary.csv: one row per strategy and N (columns: `group_fields`)."""
-    return _write_csv([g.as_row() for g in summary.groups], group_fields(), path)
+    known = summary.contacts_known
+    return _write_csv([g.as_row(known) for g in summary.groups], group_fields(known), path)
 
 
 def write_runs_csv(summary: Summary, path: str | Path) -> Path:
@@ -446,8 +524,9 @@ def write_runs_csv(summary: Summary, path: str | Path) -> Path:
     for r in summary.runs:
         row = dataclasses.asdict(r)
         row['warnings'] = len(r.warnings)
+        row['contact_pairs'] = r.pairs_text()
         rows.append(row)
-    return _write_csv(rows, run_fields(), path)
+    return _write_csv(rows, run_fields(summary.contacts_known), path)
 
 
 def write_summary_json(summary: Summary, path: str | Path) -> Path:

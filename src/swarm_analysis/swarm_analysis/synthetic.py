@@ -28,6 +28,7 @@ import json
 from pathlib import Path
 import sys
 import time
+from typing import Sequence
 
 import numpy as np
 from swarm_analysis.bag_reader import make_typestore
@@ -98,11 +99,14 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
               run_info: dict | None = None, chunk_bytes: int | None = None,
               close: bool = True, stale_robot: int | None = None,
               with_metrics: bool = True,
-              tamper: tuple[int, str, float] | None = None) -> SyntheticRun:
+              tamper: tuple[int, str, float] | None = None,
+              info_updates: Sequence[tuple[int, dict]] = ()) -> SyntheticRun:
     """Record a synthetic run into a new bag at `path` and return what was written.
 
     tamper=(step, field, factor) multiplies one recorded metric by factor (the returned
-    metrics hold the true value).
+    metrics hold the true value). Each (step, fields) of `info_updates` publishes the
+    /swarm/simulator_info again at that step, after its poses, with `fields` added to
+    the description (as a plant that reports e.g. its contacts as they change).
     """
     ts = shared_typestore()
     T = ts.types
@@ -138,6 +142,9 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
     put(topics.qualify(topics.SIMULATOR_INFO_TOPIC), 0,
         T['std_msgs/msg/String'](data=json.dumps(info)),
         'std_msgs/msg/String')
+    updates: dict[int, list[dict]] = {}
+    for step, fields in info_updates:
+        updates.setdefault(int(step), []).append(fields)
     modes = np.zeros((steps, n), bool)
     g = np.zeros((steps, n))
     stale = np.zeros((steps, n), bool)
@@ -160,6 +167,10 @@ def write_run(path: Path, *, n: int = 3, steps: int = 12, seed: int = 0,
                     orientation=T['geometry_msgs/msg/Quaternion'](
                         x=qx[k, i], y=qy[k, i], z=qz[k, i], w=qw[k, i])))
             put(topics.qualify(topics.pose_topic(i)), t, msg, topics.POSE_TYPE)
+        for fields in updates.get(k, ()):
+            info = {**info, **fields}
+            put(topics.qualify(topics.SIMULATOR_INFO_TOPIC), t,
+                T['std_msgs/msg/String'](data=json.dumps(info)), 'std_msgs/msg/String')
         if use_core:
             from swarm_core.strategies import decide
             law = decide(strategy, sent[k], params)
