@@ -3,7 +3,7 @@
 <package format="3">
   <name>swarm_mujoco</name>
   <version>0.1.0</version>
-  <description>The swarm on MuJoCo physics as the plant of the swarm graph: differential-drive robots generated as MJCF (disc body, wheel velocity servos with torque limits, slipping wheel-floor friction, casters, contacts between robots), with optional pose latency and noise, and the physical contacts in the run's description.</description>
+  <description>The swarm on MuJoCo physics as the plant of the swarm graph: differential-drive robots generated as MJCF (disc body, wheel velocity servos with torque limits, slipping wheel-floor friction, casters, contacts between robots), with optional pose latency, noise and sensor-data QoS, optional wheel odometry, and the physical contacts in the run's description.</description>
   <maintainer email="swarm-clf@example.com">swarm_clf developers</maintainer>
   <license>Apache-2.0</license>
 
@@ -12,6 +12,7 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>swarm_interfaces</exec_depend>
   <exec_depend>swarm_core</exec_depend>
