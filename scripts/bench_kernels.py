@@ -37,6 +37,8 @@ before the compiled kernels) on the same inputs in the same run:
    clf_predictive with the NumPy search against the compiled one, on the uniformly
    random start (`arena_for(1000)`, seed 909090, no spacing), the packed cluster of
    section 3 (spacing d_bar) and a tighter one (spacing d_safe); with a final JSON line.
+   6b. The compiled clf_predictive decision on the same states by part: candidate
+   pairs, clf_ca's string, set-up and descent, shield (CPU time of the thread).
 
 The machine is shared: the load averages are printed at the start, after each section
 and at the end; compare ratios within a run rather than times across runs.
@@ -69,10 +71,10 @@ import numba  # noqa: E402
 from swarm_core import kernels, metrics, treecode  # noqa: E402
 from swarm_core.dynamics import step_unchecked  # noqa: E402
 from swarm_core.initial import arena_for, random_poses  # noqa: E402
-from swarm_core.laws import AUTO_MIN_N, collision_avoidance_law, finish  # noqa: E402
+from swarm_core.laws import AUTO_MIN_N, _setup, collision_avoidance_law, finish  # noqa: E402
 from swarm_core.params import SwarmParams, validate_poses  # noqa: E402
 from swarm_core.predictive import predictive_law  # noqa: E402
-from swarm_core.predictive_kernels import descend  # noqa: E402
+from swarm_core.predictive_kernels import descend, neighbours, sign_start  # noqa: E402
 from swarm_core.shield import shield  # noqa: E402
 from swarm_core.strategies import decide  # noqa: E402
 
@@ -404,7 +406,48 @@ def bench_issue23(params: SwarmParams, repeats: int) -> dict[str, dict[str, floa
           'ratio that the load affects less than the times); same = the compiled string '
           'equals the NumPy one; NumPy runs = runs the compiled search handed to NumPy.'
           f'\nload avg {load()}')
+    bench_predictive_parts(params, repeats)
     return out
+
+
+def bench_predictive_parts(params: SwarmParams, repeats: int) -> None:
+    """Where a compiled clf_predictive decision's time goes at N = 1000 (CPU medians)."""
+    print('\n6b. The compiled clf_predictive decision at N = 1000 by part (median CPU time '
+          'of the thread per call)')
+    head = (f'{"state":>13} | {"pairs":>9} | {"start":>9} | {"search":>9} | {"flips":>5} | '
+            f'{"shield":>9} | {"decision":>9}')
+    print(head)
+    print('-' * len(head))
+    for name, poses in issue23_states(params).items():
+        n = len(poses)
+        flat = poses[None]
+        stay = np.ascontiguousarray(flat[..., :2])
+        move = step_unchecked(flat, np.ones((1, n), np.bool_), params)[..., :2]
+        pairs = neighbours(stay, move, params.d_bar)
+        e = _setup(poses, None)[1].reshape(1, n, 2)
+        zero = np.zeros((1, n))
+        sign = sign_start(stay, e, zero, zero, pairs, d_bar=params.d_bar,
+                          d_min=params.d_min, v_t=params.v_t1)[0]
+        law = predictive_law(poses, params, kernel='numba')
+        valid = validate_poses(poses)
+        _, cpu, results = interleaved({
+            'pairs': lambda: neighbours(stay, move, params.d_bar),
+            'start': lambda: sign_start(stay, e, zero, zero, pairs, d_bar=params.d_bar,
+                                        d_min=params.d_min, v_t=params.v_t1),
+            'search': lambda: descend(stay, move, sign, None, start='sign', order='best',
+                                      monotone=True, d_bar=params.d_bar, d_min=params.d_min,
+                                      period=params.T, pairs=pairs),
+            'shield': lambda: shield(valid, law.sigma, params, priority=law.g),
+            'decision': lambda: decide('clf_predictive', poses, params),
+        }, repeats)
+        flips = int(results['search'][3][0])
+        print(f'{name:>13} | {fmt_time(cpu["pairs"]):>9} | {fmt_time(cpu["start"]):>9} | '
+              f'{fmt_time(cpu["search"]):>9} | {flips:>5} | '
+              f'{fmt_time(cpu["shield"]):>9} | {fmt_time(cpu["decision"]):>9}', flush=True)
+    print("pairs = the candidate pairs (cell grid); start = clf_ca's string on them "
+          '(predictive_kernels.sign_start); search = set-up (O(N^2), 4 square roots per '
+          'pair) and descent (predictive_kernels.descend; O(N) per flip); '
+          f"decision = decide('clf_predictive').\nload avg {load()}")
 
 
 def predictive_fallbacks(poses: np.ndarray, params: SwarmParams) -> int:

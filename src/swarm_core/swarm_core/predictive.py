@@ -41,7 +41,9 @@ Each flip is kept in O(N) (only the pairs of the flipped robot change); a round 
 `laws.collision_avoidance_law`. ``kernel='numba'`` (and 'auto' from N = 64) runs the same
 search compiled (`swarm_core.predictive_kernels`), with the NumPy search's string: it
 takes each decision only where its rounding bounds make it certain, and hands the other
-runs to NumPy.
+runs to NumPy. There the sign-rule start (clf_ca's string, and V) is summed by the
+compiled search itself, once per unordered pair on its own candidate pairs, instead of
+by `laws.collision_avoidance_law`.
 
 The barrier: a pair at or below d_min is a pole of V (eq. 18); below it the paper's
 weight attracts. The prediction counts such pairs first, as a pole measure
@@ -61,9 +63,9 @@ from __future__ import annotations
 
 import numpy as np
 from swarm_core.dynamics import step_unchecked
-from swarm_core.laws import (_select_kernel, block_rows, collision_avoidance_law, finish,
-                             LawResult, row_blocks)
-from swarm_core.params import SwarmClfError, SwarmParams, validate_poses, validate_target
+from swarm_core.laws import (_select_kernel, _setup, _tracking, block_rows,
+                             collision_avoidance_law, finish, LawResult, row_blocks)
+from swarm_core.params import SwarmClfError, SwarmParams, validate_poses
 
 __all__ = ['ORDERS', 'STARTS', 'predicted_terms', 'predictive_law']
 
@@ -284,8 +286,10 @@ def predictive_law(poses: np.ndarray, params: SwarmParams,
             of `swarm_core.predictive_kernels`, which gives the NumPy search's string
             (runs whose decisions its rounding bounds cannot make certain are searched
             with NumPy) and g to rounding; 'auto' is 'numba' from N = laws.AUTO_MIN_N
-            when numba is installed. The sign-rule start comes from clf_ca's law with the
-            same kernel ('tree' thus starts from the tree code's string).
+            when numba is installed. The sign-rule start is clf_ca's string with the same
+            kernel: with 'numba' the compiled search computes it on its own pairs
+            (`predictive_kernels.sign_start`, the NumPy law's string bit for bit, V to
+            rounding); 'tree' starts from the tree code's string.
 
     Returns:
         LawResult (g, sigma, v, v_dot, demoted all False); each run of a batch equals
@@ -299,20 +303,35 @@ def predictive_law(poses: np.ndarray, params: SwarmParams,
         raise SwarmClfError('start', start, 'one of ' + ', '.join(STARTS))
     if order not in ORDERS:
         raise SwarmClfError('order', order, 'one of ' + ', '.join(ORDERS))
-    law = collision_avoidance_law(poses, params, target, block=block, kernel=kernel)
+    p, e, tgt_full = _setup(poses, target)
     poses = validate_poses(poses)
     lead = poses.shape[:-2]
     n = poses.shape[-2]
     flat = poses.reshape(-1, n, 3)
     nb = flat.shape[0]
-    tgt = None
-    if target is not None:
-        tgt = np.broadcast_to(validate_target(target, lead), lead + (2,)).reshape(nb, 2)
-    stay = np.ascontiguousarray(flat[..., :2])
-    move = step_unchecked(flat, np.ones((nb, n), dtype=np.bool_), params)[..., :2]
     rows = block_rows(nb, n, block)
-    sign = law.sigma.reshape(nb, n)
-    if _select_kernel(kernel, stay[..., 0], stay[..., 1], params) == 'numpy':
+    stay = np.ascontiguousarray(flat[..., :2])
+    chosen = _select_kernel(kernel, stay[..., 0], stay[..., 1], params)
+    tgt = None if tgt_full is None else np.broadcast_to(tgt_full, lead + (2,)).reshape(nb, 2)
+    move = step_unchecked(flat, np.ones((nb, n), dtype=np.bool_), params)[..., :2]
+    pairs = None
+    if chosen != 'numba':
+        law = collision_avoidance_law(poses, params, target, block=block, kernel=kernel)
+        v = law.v
+        sign = law.sigma.reshape(nb, n)
+    else:
+        from swarm_core.predictive_kernels import neighbours, sign_start
+
+        # clf_ca's string and V as `laws.collision_avoidance_law` gives them (V to
+        # rounding), on the pairs the search visits anyway.
+        pairs = neighbours(stay, move, params.d_bar)
+        h, vo, h_tol = _tracking(p, e, tgt_full, params.v_t1)
+        flat_h = np.broadcast_to(h, lead + (n,)).reshape(nb, n)
+        flat_tol = np.broadcast_to(h_tol, lead + (n,)).reshape(nb, n)
+        sign, vpair = sign_start(stay, e.reshape(nb, n, 2), flat_h, flat_tol, pairs,
+                                 d_bar=params.d_bar, d_min=params.d_min, v_t=params.v_t1)
+        v = vpair.reshape(lead) + vo
+    if chosen == 'numpy':
         sigma, g = _numpy_search(stay, move, sign, tgt, params, rows, start, order,
                                  monotone)
     else:
@@ -320,10 +339,11 @@ def predictive_law(poses: np.ndarray, params: SwarmParams,
 
         sigma, g, unsure, _ = descend(stay, move, sign, tgt, start=start, order=order,
                                       monotone=monotone, d_bar=params.d_bar,
-                                      d_min=params.d_min, period=params.T)
+                                      d_min=params.d_min, period=params.T,
+                                      pairs=pairs)
         redo = np.flatnonzero(unsure)
         if redo.size:
             sigma[redo], g[redo] = _numpy_search(
                 stay[redo], move[redo], sign[redo], None if tgt is None else tgt[redo],
                 params, rows, start, order, monotone)
-    return finish(g.reshape(lead + (n,)), law.v, sigma.reshape(lead + (n,)))
+    return finish(g.reshape(lead + (n,)), v, sigma.reshape(lead + (n,)))

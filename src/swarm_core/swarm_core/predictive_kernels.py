@@ -26,6 +26,13 @@ predict a V above V_k, is g infinite) is taken only when the bounds make it cert
 otherwise the run is marked and `predictive.predictive_law` evaluates it with NumPy.
 So the chosen string is always the NumPy law's; g agrees with it to the bounds (a few
 hundred eps of mag).
+
+The start, clf_ca's string (`sign_start`), is summed here too: each unordered pair once
+for both of its rows, and the near pairs from the search's candidate pairs
+(`neighbours`), which costs half of `kernels.row_sums`' O(N^2) pass; rows whose bit is
+not certain are summed as NumPy sums them. A round of ``order='best'`` finds the flips
+that lower the pole measure from a set that the flips keep (`_set_pole`), and scans
+every robot only when V's finite part decides.
 """
 
 from __future__ import annotations
@@ -34,11 +41,11 @@ import math
 
 import numpy as np
 from swarm_core.compiled import jit, OPTIONS
-from swarm_core.predictive_setup import (_and, _far_per_phi, _far_per_term, _lt, _maybe, _near,
-                                         _neighbours, _pole_status, _rows, _setup, FAR_BAND,
-                                         POLE_BAND)
+from swarm_core.predictive_setup import (_and, _far_per_phi, _far_per_term, _law_sums, _lt,
+                                         _maybe, _near, _neighbours, _pole_status, _rows, _setup,
+                                         FAR_BAND, POLE_BAND)
 
-__all__ = ['descend']
+__all__ = ['descend', 'neighbours', 'sign_start']
 
 _EPS = float(np.finfo(np.float64).eps)
 
@@ -94,11 +101,46 @@ def _far_flip(ax: float, ay: float, bx: float, by: float, qa: np.ndarray, n: int
 
 
 @jit(**OPTIONS)
+def _set_pole(k: int, lower_c: int, small_c: int, pole_lc: np.ndarray, pole_small: np.ndarray,
+              track: np.ndarray, n: int) -> None:  # pragma: no cover - compiled
+    """Set robot k's pole status and keep `track`: the robots whose flip lowers the pole.
+
+    track is (2 n + 2,): track[:count] the robots with pole_lc 1 (in no order), track[n + i]
+    robot i's place there (-1 if absent), track[2 n] that count, track[2 n + 1] the
+    number of robots with pole_lc -1 (unsure). Only the flipped robot and its candidate
+    pairs change their pole terms, so a round of ``order='best'`` need not scan every
+    robot while the pole measure decides.
+    """
+    old = pole_lc[k]
+    pole_lc[k] = lower_c
+    pole_small[k] = small_c
+    if old == lower_c:
+        return
+    if old == -1:
+        track[2 * n + 1] -= 1
+    if lower_c == -1:
+        track[2 * n + 1] += 1
+    if old == 1:
+        place = track[n + k]
+        last = track[2 * n] - 1
+        moved = track[last]
+        track[place] = moved
+        track[n + moved] = place
+        track[n + k] = -1
+        track[2 * n] = last
+    if lower_c == 1:
+        count = track[2 * n]
+        track[count] = k
+        track[n + k] = count
+        track[2 * n] = count + 1
+
+
+@jit(**OPTIONS)
 def _flip(j: int, qa: np.ndarray, stats: np.ndarray, sigma: np.ndarray, start: np.ndarray,
           other: np.ndarray, n: int, d_bar: float, d_min: float, far2: float, near2: float,
           pole2: float, gain_c: np.ndarray, mag_c: np.ndarray, err_c: np.ndarray,
-          total: np.ndarray, pole_lc: np.ndarray,
-          pole_small: np.ndarray) -> None:  # pragma: no cover - compiled
+          total: np.ndarray, pole_lc: np.ndarray, pole_small: np.ndarray,
+          track: np.ndarray) -> None:  # pragma: no cover - compiled
     """Flip robot j and update every other robot's gain, its bound and statuses (O(N))."""
     scale = (n + 16) * _EPS
     gain = stats[0]
@@ -140,13 +182,15 @@ def _flip(j: int, qa: np.ndarray, stats: np.ndarray, sigma: np.ndarray, start: n
             mag_c[k] = mag_c[k] + absc
             if err_c[k] != 0.0:
                 err_c[k] += 4.0 * _EPS * (abs(gain_c[k]) + mag_c[k] + absc)
-            pole_lc[k], pole_small[k] = _pole_status(gain_c[k], mag_c[k], err_c[k], scale)
+            lower_c, small_c = _pole_status(gain_c[k], mag_c[k], err_c[k], scale)
+            _set_pole(k, lower_c, small_c, pole_lc, pole_small, track, n)
     gain[j] = -own_gain
     gain_c[j] = -gain_c[j]
     mag[j] = own_mag
     err[j] = own_err
     stats[3, j] = 1.0 if _maybe(gain[j], mag[j], err[j], scale) else 0.0
-    pole_lc[j], pole_small[j] = _pole_status(gain_c[j], mag_c[j], err_c[j], scale)
+    lower_c, small_c = _pole_status(gain_c[j], mag_c[j], err_c[j], scale)
+    _set_pole(j, lower_c, small_c, pole_lc, pole_small, track, n)
     sigma[j] = not sigma[j]
     qa[0, j] = bx
     qa[1, j] = by
@@ -179,37 +223,37 @@ def _descend(best: bool, qa: np.ndarray, stats: np.ndarray, sigma: np.ndarray, s
     maybe = stats[3]
     limit = 4 * n + 16
     scale = (n + 16) * _EPS
-    cand_c = np.empty(n, np.int64)
     cand_f = np.empty(n, np.int64)
     pole_lc = np.empty(n, np.int64)
     pole_small = np.empty(n, np.int64)
+    track = np.zeros(2 * n + 2, np.int64)
     for i in range(n):
-        pole_lc[i], pole_small[i] = _pole_status(gain_c[i], mag_c[i], err_c[i], scale)
+        pole_lc[i] = 0
+        track[n + i] = -1
+        lower_c, small_c = _pole_status(gain_c[i], mag_c[i], err_c[i], scale)
+        _set_pole(i, lower_c, small_c, pole_lc, pole_small, track, n)
     flips = 0
     if best:
         for _ in range(limit):
-            count_c = 0
-            count_f = 0
-            unsure_f = False
-            for i in range(n):
-                c, f = _status(pole_lc[i], pole_small[i], gain[i], mag[i], err[i], maybe[i],
-                               scale)
-                if c == -1:
-                    return UNSURE, flips
-                if c == 1:
-                    cand_c[count_c] = i
-                    count_c += 1
-                if f == -1:
-                    unsure_f = True
-                elif f == 1:
-                    cand_f[count_f] = i
-                    count_f += 1
-            # NumPy: the pole measure first; else V's finite part.
+            if track[2 * n + 1]:
+                return UNSURE, flips  # a robot whose pole status is unsure
+            count_c = track[2 * n]
+            # NumPy: the pole measure first (its candidates from track); else V's
+            # finite part (a scan of every robot).
             if count_c:
-                cand = cand_c[:count_c]
+                cand = track[:count_c]
                 score = gain_c
                 bound = err_c
             else:
+                count_f = 0
+                unsure_f = False
+                for i in range(n):
+                    _, f = _status(0, pole_small[i], gain[i], mag[i], err[i], maybe[i], scale)
+                    if f == -1:
+                        unsure_f = True
+                    elif f == 1:
+                        cand_f[count_f] = i
+                        count_f += 1
                 if unsure_f:
                     return UNSURE, flips
                 if count_f == 0:
@@ -217,9 +261,10 @@ def _descend(best: bool, qa: np.ndarray, stats: np.ndarray, sigma: np.ndarray, s
                 cand = cand_f[:count_f]
                 score = gain
                 bound = err
+            # NumPy's argmin: the first minimum in index order.
             j = cand[0]
             for i in cand:
-                if score[i] < score[j]:
+                if score[i] < score[j] or (score[i] == score[j] and i < j):
                     j = i
             # The first minimum must be certain against every other candidate.
             for i in cand:
@@ -228,7 +273,7 @@ def _descend(best: bool, qa: np.ndarray, stats: np.ndarray, sigma: np.ndarray, s
                 if _lt(score[j], bound[j], score[i], bound[i]) != 1:
                     return UNSURE, flips
             _flip(j, qa, stats, sigma, start, other, n, d_bar, d_min, far2, near2, pole2,
-                  gain_c, mag_c, err_c, total, pole_lc, pole_small)
+                  gain_c, mag_c, err_c, total, pole_lc, pole_small, track)
             flips += 1
         return OK, flips
     for _ in range(limit):
@@ -241,7 +286,7 @@ def _descend(best: bool, qa: np.ndarray, stats: np.ndarray, sigma: np.ndarray, s
             if c == 1 or f == 1:
                 flipped = True
                 _flip(i, qa, stats, sigma, start, other, n, d_bar, d_min, far2, near2,
-                      pole2, gain_c, mag_c, err_c, total, pole_lc, pole_small)
+                      pole2, gain_c, mag_c, err_c, total, pole_lc, pole_small, track)
                 flips += 1
         if not flipped:
             return OK, flips
@@ -314,9 +359,10 @@ def _start(r: int, sx: np.ndarray, sy: np.ndarray, mx: np.ndarray, my: np.ndarra
 @jit(**OPTIONS)
 def _run(stay: np.ndarray, move: np.ndarray, sigma0: np.ndarray, target: np.ndarray,
          has_target: bool, start_sign: bool, best: bool, monotone: bool, d_bar: float,
-         d_min: float, period: float, sigma_out: np.ndarray, g_out: np.ndarray,
+         d_min: float, period: float, pi: np.ndarray, pk: np.ndarray, start: np.ndarray,
+         other: np.ndarray, sigma_out: np.ndarray, g_out: np.ndarray,
          flips_out: np.ndarray) -> int:  # pragma: no cover - compiled
-    """One run of the predictive law; return OK or UNSURE."""
+    """One run of the predictive law, with its candidate pairs; return OK or UNSURE."""
     n = sigma0.size
     sx = np.ascontiguousarray(stay[:, 0])
     sy = np.ascontiguousarray(stay[:, 1])
@@ -333,7 +379,6 @@ def _run(stay: np.ndarray, move: np.ndarray, sigma0: np.ndarray, target: np.ndar
     err_c = np.empty((2, n))
     total = np.zeros(6)
     sigma = sigma0.copy()
-    pi, pk, start, other = _neighbours(sx, sy, mx, my, 1.0 + 1e-6, d_bar * (1.0 + FAR_BAND))
     _setup(sx, sy, mx, my, sigma, target[0], target[1], has_target, n, d_bar, d_min,
            far2, near2, pole2, pi, pk, gain, gain_c, mag, mag_c, err, err_c, total)
     rows = _rows(n)
@@ -372,9 +417,89 @@ def _run(stay: np.ndarray, move: np.ndarray, sigma0: np.ndarray, target: np.ndar
     return OK
 
 
+def neighbours(stay: np.ndarray, move: np.ndarray, d_bar: float) -> list[tuple[np.ndarray, ...]]:
+    """Candidate pairs of every run (`predictive_setup._neighbours`), for `descend`.
+
+    Args:
+        stay: (B, N, 2) positions now, m.
+        move: (B, N, 2) positions one period later in mode 1, m.
+        d_bar: CLF target distance, m.
+
+    Returns:
+        Per run (pi, pk, start, other): the pairs i < k whose positions, still or moved,
+        may come within d_bar (1 + FAR_BAND), and each robot's partners in CSR form.
+
+    """
+    stay = np.ascontiguousarray(stay, dtype=np.float64)
+    move = np.ascontiguousarray(move, dtype=np.float64)
+    return [_neighbours(np.ascontiguousarray(stay[b, :, 0]), np.ascontiguousarray(stay[b, :, 1]),
+                        np.ascontiguousarray(move[b, :, 0]), np.ascontiguousarray(move[b, :, 1]),
+                        1.0 + 1e-6, float(d_bar) * (1.0 + FAR_BAND))
+            for b in range(stay.shape[0])]
+
+
+def sign_start(stay: np.ndarray, e: np.ndarray, h: np.ndarray, h_tol: np.ndarray,
+               pairs: list[tuple[np.ndarray, ...]], *, d_bar: float, d_min: float,
+               v_t: float) -> tuple[np.ndarray, np.ndarray]:
+    """clf_ca's string (the NumPy law's bits) and V's pair part, on the search's pairs.
+
+    `laws.collision_avoidance_law` with kernel 'numba' sums every ordered pair
+    (`kernels.row_sums`). Here each unordered pair is visited once for both rows
+    (`predictive_setup._law_sums`: the same terms, summed in another order), the near
+    pairs come from the search's candidate pairs, and the rows whose bit is not certain
+    are summed again as NumPy sums them (`kernels.exact_rows`), with `kernels.row_sums`'
+    certainty margin. So the string is the NumPy law's bit for bit, as clf_ca's is.
+
+    Args:
+        stay: (B, N, 2) positions, m.
+        e: (B, N, 2) headings (cos theta, sin theta), as the law computes them.
+        h: (B, N) tracking terms of g (zeros without a target).
+        h_tol: (B, N) their rounding bounds.
+        pairs: Candidate pairs of each run (`neighbours`).
+        d_bar: CLF target distance, m.
+        d_min: Pole distance, m.
+        v_t: Mode-1 speed, m/s.
+
+    Returns:
+        (sigma, vpair): bool (B, N) the sign rule's string, and (B,) 1/2 the sum of the
+        row sums of phi (V without the tracking term, to rounding).
+
+    """
+    from swarm_core.kernels import CERTAIN_FACTOR, exact_rows
+    from swarm_core.laws import sign_rule
+
+    nb, n = stay.shape[:2]
+    px = np.ascontiguousarray(stay[..., 0], dtype=np.float64)
+    py = np.ascontiguousarray(stay[..., 1], dtype=np.float64)
+    ex = np.ascontiguousarray(e[..., 0], dtype=np.float64)
+    ey = np.ascontiguousarray(e[..., 1], dtype=np.float64)
+    sums = np.empty((nb, 6, n))
+    for b in range(nb):
+        _law_sums(px[b], py[b], ex[b], ey[b], pairs[b][0], pairs[b][1], n, float(d_bar),
+                  float(d_min), float(v_t), sums[b])
+    gx, gy, size, vrow, pole, band = (sums[:, r] for r in range(6))
+    # `kernels.row_sums`: a row whose bit its bounds cannot make certain is summed again
+    # exactly; then `laws.collision_avoidance_law`'s operations.
+    tol = (n + 16) * _EPS * abs(v_t) * size
+    g = v_t * (gx * ex + gy * ey) + pole + h
+    with np.errstate(invalid='ignore'):
+        margin = (CERTAIN_FACTOR * tol + 3.0 * _EPS * abs(v_t) * band
+                  + 4.0 * _EPS * (np.abs(g) + np.abs(h) + h_tol))
+        certain = np.abs(g + tol + h_tol) > margin
+    rows = np.flatnonzero(~certain)
+    if rows.size:
+        exact = exact_rows(px, py, ex, ey, rows, d_bar, d_min, v_t)
+        for r, arr in enumerate((gx, gy, size, vrow, pole)):
+            arr.reshape(-1)[rows] = exact[rows, r]
+    g = v_t * (gx * ex + gy * ey) + pole
+    tol = (n + 16) * _EPS * abs(v_t) * size
+    return sign_rule(g + h, tol + h_tol), 0.5 * vrow.sum(axis=-1)
+
+
 def descend(stay: np.ndarray, move: np.ndarray, sigma: np.ndarray,
             target: np.ndarray | None, *, start: str, order: str, monotone: bool,
-            d_bar: float, d_min: float, period: float
+            d_bar: float, d_min: float, period: float,
+            pairs: list[tuple[np.ndarray, ...]] | None = None
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Run the predictive law's search on every run, compiled.
 
@@ -389,6 +514,7 @@ def descend(stay: np.ndarray, move: np.ndarray, sigma: np.ndarray,
         d_bar: CLF target distance, m.
         d_min: Pole distance, m.
         period: T, s.
+        pairs: The runs' candidate pairs (`neighbours`), or None to find them.
 
     Returns:
         (sigma, g, unsure, flips): bool (B, N), float64 (B, N), bool (B,) runs whose
@@ -406,9 +532,12 @@ def descend(stay: np.ndarray, move: np.ndarray, sigma: np.ndarray,
     sigma = np.ascontiguousarray(sigma, dtype=np.bool_)
     tgt = (np.zeros((nb, 2)) if target is None
            else np.ascontiguousarray(target, dtype=np.float64).reshape(nb, 2))
+    if pairs is None:
+        pairs = neighbours(stay, move, d_bar)
     for b in range(nb):
         flag = _run(stay[b], move[b], sigma[b], tgt[b], target is not None,
                     start == 'sign', order == 'best', bool(monotone), float(d_bar),
-                    float(d_min), float(period), sigma_out[b], g_out[b], flips[b:b + 1])
+                    float(d_min), float(period), *pairs[b], sigma_out[b], g_out[b],
+                    flips[b:b + 1])
         unsure[b] = flag != OK
     return sigma_out, g_out, unsure, flips

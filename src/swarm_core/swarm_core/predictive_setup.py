@@ -29,7 +29,9 @@ those values' arithmetic and the search's start:
   `_maybe`, `_pole_status`);
 - the candidate pairs (`_neighbours`, by `shield_kernels.grid_pairs`' cell grid) and the
   set-up (`_setup`), which visits each unordered pair once for its four positions (each
-  robot still or moved), giving the gains of both starts, the sign string and all mode 0.
+  robot still or moved), giving the gains of both starts, the sign string and all mode 0;
+- clf_ca's row sums for the sign string (`_law_sums`: `kernels.row_sums`' terms, each
+  unordered pair visited once for both rows, the near pairs among the candidate pairs).
 
 The search's modules import these private functions from here; numba is optional, and
 the compiled functions are cached on disk (`swarm_core.compiled`).
@@ -41,6 +43,7 @@ import math
 
 import numpy as np
 from swarm_core.compiled import jit, OPTIONS
+from swarm_core.kernels import _pair, NEAR_FACTOR
 from swarm_core.shield_kernels import _grid_pairs
 
 __all__ = ['FAR_BAND', 'POLE_BAND']
@@ -195,6 +198,106 @@ def _neighbours(sx: np.ndarray, sy: np.ndarray, mx: np.ndarray, my: np.ndarray,
         other[fill[pk[p]]] = pi[p]
         fill[pk[p]] += 1
     return pi, pk, start, other
+
+
+@jit(fastmath={'reassoc'}, **OPTIONS)
+def _far_law(pos: np.ndarray, n: int, r2: float, d_bar: float,
+             acc: np.ndarray) -> None:  # pragma: no cover - compiled
+    """Far terms (d^2 >= r2) of clf_ca's row sums, each unordered pair visited once.
+
+    pos is (2, n): x, y; acc (5, n) gets gx, gy, size, vrow and band as
+    `kernels._far_sums` has them: every term with that function's bits (row k's terms
+    are row i's negated, or equal), summed in another order.
+    """
+    for i in range(n):
+        xi = pos[0, i]
+        yi = pos[1, i]
+        gx = 0.0
+        gy = 0.0
+        size = 0.0
+        vrow = 0.0
+        band = 0.0
+        for t in range(n - i - 1):
+            k = np.uint64(i + 1 + t)
+            dx = xi - pos[0, k]
+            dy = yi - pos[1, k]
+            d2 = dx * dx + dy * dy
+            far = d2 >= r2
+            d = math.sqrt(d2)
+            e = d - d_bar
+            coef = e / d if far else 0.0
+            manhattan = abs(dx) + abs(dy)
+            tx = coef * dx
+            ty = coef * dy
+            ts = coef * manhattan
+            tv = 0.5 * e * e if far else 0.0
+            tb = (1.0 - coef) * manhattan if far else 0.0
+            gx += tx
+            gy += ty
+            size += ts
+            vrow += tv
+            band += tb
+            acc[0, k] -= tx
+            acc[1, k] -= ty
+            acc[2, k] += ts
+            acc[3, k] += tv
+            acc[4, k] += tb
+        acc[0, i] += gx
+        acc[1, i] += gy
+        acc[2, i] += size
+        acc[3, i] += vrow
+        acc[4, i] += band
+
+
+@jit(**OPTIONS)
+def _law_sums(sx: np.ndarray, sy: np.ndarray, ex: np.ndarray, ey: np.ndarray, pi: np.ndarray,
+              pk: np.ndarray, n: int, d_bar: float, d_min: float, v_t: float,
+              out: np.ndarray) -> None:  # pragma: no cover - compiled
+    """clf_ca's row sums of one run (`kernels.row_sums` before its exact rows), O(N^2 / 2).
+
+    out is (6, n): gx, gy, size, vrow, pole and the far terms' band. Far pairs come from
+    `_far_law`; the near ones (d^2 < (NEAR_FACTOR d_bar)^2, all among the candidate
+    pairs pi, pk) with the NumPy law's operations (`kernels._pair`), once per pair for
+    both rows. Every term has the bits `kernels.row_sums` gives it; only the order of
+    summation differs, which its certainty margin covers.
+    """
+    r2 = (NEAR_FACTOR * d_bar) ** 2
+    c0 = d_bar - d_min
+    rows = _rows(n)
+    pos = rows[:2]
+    acc = rows[2:7]
+    for i in range(n):
+        pos[0, i] = sx[i]
+        pos[1, i] = sy[i]
+    _far_law(pos, n, r2, d_bar, acc)
+    out[:] = 0.0
+    for i in range(n):
+        out[0, i] = acc[0, i]
+        out[1, i] = acc[1, i]
+        out[2, i] = acc[2, i]
+        out[3, i] = acc[3, i]
+        out[5, i] = acc[4, i]
+    for p in range(pi.size):
+        i = pi[p]
+        k = pk[p]
+        dx = sx[i] - sx[k]
+        dy = sy[i] - sy[k]
+        if dx * dx + dy * dy >= r2:
+            continue
+        _, coef, phi, term = _pair(dx, dy, d_bar, d_min, c0, v_t, ex[i], ey[i])
+        out[0, i] += coef * dx
+        out[1, i] += coef * dy
+        out[2, i] += abs(coef) * (abs(dx) + abs(dy))
+        out[3, i] += phi
+        out[4, i] += term
+        dx = -dx
+        dy = -dy
+        _, coef, phi, term = _pair(dx, dy, d_bar, d_min, c0, v_t, ex[k], ey[k])
+        out[0, k] += coef * dx
+        out[1, k] += coef * dy
+        out[2, k] += abs(coef) * (abs(dx) + abs(dy))
+        out[3, k] += phi
+        out[4, k] += term
 
 
 @jit(fastmath={'reassoc'}, **OPTIONS)

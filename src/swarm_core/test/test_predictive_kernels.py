@@ -24,12 +24,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from swarm_core import kernels
 from swarm_core.dynamics import step_unchecked
 from swarm_core.initial import arena_for, random_poses
-from swarm_core.laws import collision_avoidance_law
+from swarm_core.laws import _setup, _tracking, collision_avoidance_law
 from swarm_core.params import SwarmClfError, SwarmParams
 from swarm_core.predictive import ORDERS, predictive_law, STARTS
-from swarm_core.predictive_kernels import descend
+from swarm_core.predictive_kernels import descend, neighbours, sign_start
 from swarm_core.strategies import decide
 
 P = SwarmParams()
@@ -147,3 +148,81 @@ def test_decide_picks_the_kernel():
     np.testing.assert_array_equal(got.sigma, ref.sigma)
     with pytest.raises(SwarmClfError):
         predictive_law(poses, P, kernel='fast')
+
+
+def _sign_start(poses, target=None):
+    """Return the compiled search's own sign-rule start (sigma, V), as predictive_law does."""
+    p, e, tgt = _setup(poses, target)
+    flat = np.asarray(poses, float).reshape(-1, p.shape[-2], 3)
+    nb, n = flat.shape[:2]
+    stay = np.ascontiguousarray(flat[..., :2])
+    move = step_unchecked(flat, np.ones((nb, n), np.bool_), P)[..., :2]
+    h, vo, h_tol = _tracking(p, e, tgt, P.v_t1)
+    h = np.broadcast_to(h, p.shape[:-1]).reshape(nb, n)
+    h_tol = np.broadcast_to(h_tol, p.shape[:-1]).reshape(nb, n)
+    sigma, vpair = sign_start(stay, e.reshape(nb, n, 2), h, h_tol, neighbours(stay, move, P.d_bar),
+                              d_bar=P.d_bar, d_min=P.d_min, v_t=P.v_t1)
+    return sigma.reshape(p.shape[:-1]), vpair.reshape(p.shape[:-2]) + vo
+
+
+@pytest.mark.parametrize('kind', ['iid', 'safe', 'bar', 'lattice'])
+def test_the_search_starts_from_clf_cas_string(kind):
+    # The start is summed once per unordered pair on the search's candidate pairs, not
+    # by the law: its string must be the NumPy law's bit for bit, its V the law's to
+    # rounding (pole pairs, targets, batches).
+    rng = np.random.default_rng({'iid': 11, 'safe': 12, 'bar': 13, 'lattice': 14}[kind])
+    for trial in range(8):
+        n = int(rng.choice([2, 7, 64, 300]))
+        poses = _state(rng, kind, n)
+        if trial % 4 == 3:
+            poses = np.stack([poses, _state(rng, kind, len(poses))])
+        target = rng.uniform(-1.0, 1.0, 2) if trial % 2 else None
+        ref = collision_avoidance_law(poses, P, target, kernel='numpy')
+        sigma, v = _sign_start(poses, target)
+        np.testing.assert_array_equal(sigma, ref.sigma)
+        ref_v = np.atleast_1d(ref.v)
+        v = np.atleast_1d(v)
+        finite = np.isfinite(ref_v)
+        np.testing.assert_array_equal(np.isfinite(v), finite)
+        np.testing.assert_allclose(v[finite], ref_v[finite], rtol=1e-12, atol=0.0)
+
+
+def test_uncertain_start_rows_are_summed_as_numpy_sums_them(monkeypatch):
+    # The middle robot of a symmetric row has g = 0 (a tie, mode 0), and robots at
+    # exactly d_min have infinite terms: the bounds cannot decide them, so they are summed
+    # again exactly, and the strings stay NumPy's.
+    calls = []
+    exact_rows = kernels.exact_rows
+
+    def spy(px, py, ex, ey, rows, *args):
+        calls.append(np.array(rows))
+        return exact_rows(px, py, ex, ey, rows, *args)
+
+    monkeypatch.setattr(kernels, 'exact_rows', spy)
+    row = np.array([[-0.3, 0.0, 0.0], [0.0, 0.0, 0.5 * np.pi], [0.3, 0.0, np.pi]])
+    pole = np.array([[0.0, 0.0, 0.0], [P.d_min, 0.0, 0.0], [0.0, 1.0, 1.0],
+                     [0.0, 1.0 + P.d_min, -2.0]])
+    # The row inside a point-symmetric crowd: g = 0 in exact arithmetic, its rounding
+    # within the bounds.
+    far = random_poses(40, seed=16, width=4.0, height=4.0, min_spacing=P.d_bar)
+    far[:, :2] += 10.0
+    crowd = np.concatenate([row, far, far * [-1.0, -1.0, 1.0]])
+    for poses in (row, pole, crowd):
+        calls.clear()
+        sigma, _ = _sign_start(poses)
+        assert calls and calls[0].size
+        np.testing.assert_array_equal(sigma, collision_avoidance_law(poses, P,
+                                                                     kernel='numpy').sigma)
+        _same(poses)
+
+
+def test_the_tree_kernel_still_searches_from_its_own_law():
+    # kernel 'tree' starts from the tree code's string (the law is called); from all
+    # mode 0 the string does not depend on the start and is NumPy's.
+    rng = np.random.default_rng(18)
+    poses = _state(rng, 'safe', 200)
+    ref = predictive_law(poses, P, kernel='numpy', start='zero')
+    got = predictive_law(poses, P, kernel='tree', start='zero')
+    np.testing.assert_array_equal(got.sigma, ref.sigma)
+    tree = collision_avoidance_law(poses, P, kernel='tree')
+    assert predictive_law(poses, P, kernel='tree').v == tree.v
