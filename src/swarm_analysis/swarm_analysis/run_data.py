@@ -180,8 +180,8 @@ class PhysicalContacts:
                     and isinstance(pair[2], (int, float)) and not isinstance(pair[2], bool)):
                 raise ValueError(f'pair {pair!r:.60} is not [i, j, first time]')
             pairs.append((int(pair[0]), int(pair[1]), float(pair[2])))
-        return cls(int(count), int(steps), None if first is None else float(first),
-                   tuple(pairs))
+        assert isinstance(count, int) and isinstance(steps, int)  # checked above
+        return cls(count, steps, None if first is None else float(first), tuple(pairs))
 
 
 @dataclasses.dataclass(frozen=True, eq=False)

@@ -535,9 +535,10 @@ def descend(stay: np.ndarray, move: np.ndarray, sigma: np.ndarray,
     if pairs is None:
         pairs = neighbours(stay, move, d_bar)
     for b in range(nb):
+        pi, pk, pair_start, other = pairs[b]
         flag = _run(stay[b], move[b], sigma[b], tgt[b], target is not None,
                     start == 'sign', order == 'best', bool(monotone), float(d_bar),
-                    float(d_min), float(period), *pairs[b], sigma_out[b], g_out[b],
-                    flips[b:b + 1])
+                    float(d_min), float(period), pi, pk, pair_start, other, sigma_out[b],
+                    g_out[b], flips[b:b + 1])
         unsure[b] = flag != OK
     return sigma_out, g_out, unsure, flips
