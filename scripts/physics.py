@@ -21,8 +21,10 @@ a motion capture gives (late, noisy) and `swarm_mujoco.model.MujocoSwarm` as the
 `step`, same motion capture) as its reference.
 
 Cells, for N = 6, 20, 50 with 100, 100 and 50 runs (seeds 0..runs-1): clf_ca with the
-ideal shield (margin 0) and with the robust one (mujoco_plant's declared bound) at a
-latency of 0, 1 and 2 periods and a noise of 0 and 2 mm (10 mrad on theta), and sa at
+ideal shield (margin 0, on the poses as measured) and with the robust one (the poses
+brought forward through the bits already sent, as the controller's plant_latency does,
+and mujoco_plant's compensated declared bound as the margin) at a latency of 0, 1 and 2
+periods and a noise of 0 and 2 mm (10 mrad on theta), and sa at
 latency 0 and no noise; each on the physics and on the kinematic plant. All N = 6 cells
 first, then N = 20, then N = 50; each physics cell followed by its kinematic one.
 
@@ -57,7 +59,7 @@ from swarm_analysis.summary import group_fields, STAT_FIELDS, SUMMARY_SCHEMA
 from swarm_core.params import SwarmParams
 from swarm_core.strategies import get_strategy
 from swarm_mujoco.mismatch import declared_pose_error, mismatch, period_errors
-from swarm_mujoco.runs import NOISE_THETA_PER_XY, physics_run, robust_margin
+from swarm_mujoco.runs import label, NOISE_THETA_PER_XY, physics_run, robust_margin
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / 'docs' / 'physics'
@@ -85,9 +87,14 @@ class Cell:
     runs: int
 
     @property
+    def compensate(self) -> bool:
+        """Return whether its poses are brought forward (the robust shield's cells)."""
+        return self.shield == 'robust'
+
+    @property
     def label(self) -> str:
-        """Return the strategy label of its runs (clf_ca, clf_ca_robust, sa)."""
-        return self.strategy + ('_robust' if self.shield == 'robust' else '')
+        """Return the strategy label of its runs (clf_ca, clf_ca_robust+comp, sa)."""
+        return label(self.strategy, self.shield, self.compensate)
 
     @property
     def noise_theta(self) -> float:
@@ -96,7 +103,7 @@ class Cell:
 
     @property
     def name(self) -> str:
-        """Return its store name, e.g. n6_clf_ca_robust_mujoco_lat1_noise2mm."""
+        """Return its store name, e.g. n6_clf_ca_robust+comp_mujoco_lat1_noise2mm."""
         return (f'n{self.num_robots}_{self.label}_{self.plant}_lat{self.latency}_noise'
                 f'{self.noise_xy * 1e3:g}mm')
 
@@ -206,7 +213,8 @@ def _ignore_sigint() -> None:
 def task(cell: Cell, seed: int, duration: float) -> dict[str, Any]:
     """Run one run of a cell (in a worker)."""
     return physics_run(cell.num_robots, seed, cell.strategy, cell.shield, cell.latency,
-                       cell.noise_xy, cell.noise_theta, duration=duration, plant=cell.plant)
+                       cell.noise_xy, cell.noise_theta, duration=duration, plant=cell.plant,
+                       compensate=cell.compensate)
 
 
 def run_grid(cells: list[Cell], store: Path, duration: float, workers: int) -> bool:
@@ -312,8 +320,8 @@ def group(cell: Cell, runs: list[dict[str, Any]]) -> dict[str, Any]:
         out[name] = _stats(r[name] for r in runs)
     physics = cell.plant == 'mujoco'
     wanted = sum(r['wanted'] for r in runs)
-    margin = robust_margin(SwarmParams(), cell.latency, cell.noise_xy,
-                           cell.noise_theta)[0] if cell.shield == 'robust' else 0.0
+    margin = robust_margin(SwarmParams(), cell.latency, cell.noise_xy, cell.noise_theta,
+                           cell.compensate)[0] if cell.shield == 'robust' else 0.0
     out.update(
         runs_kappa1=sum(r['time_to_kappa1'] is not None for r in runs),
         collisions_total=sum(r['collisions'] for r in runs),

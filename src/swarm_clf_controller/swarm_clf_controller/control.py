@@ -24,13 +24,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from swarm_core.latency import PlantLatency
 from swarm_core.links import LinkConfig
 from swarm_core.params import SwarmClfError, SwarmParams, validate_target
 from swarm_core.shield import Bounds, validate_bounds
 from swarm_core.strategies import get_strategy, needs_target, shield_applies
 from swarm_ros.wiring import robot_params
 
-__all__ = ['BEHIND_LOG_PERIOD', 'Backlog', 'control_config', 'link_config',
+__all__ = ['BEHIND_LOG_PERIOD', 'Backlog', 'control_config', 'link_config', 'plant_latency',
            'stale_obstacles', 'too_close_warning']
 
 #: Wall time within which a second episode of dropping old pose sets is not logged [s].
@@ -75,6 +76,30 @@ def link_config(values: dict) -> LinkConfig | None:
                             'pose_noise, heading_noise, compensate) count samples: they need '
                             'decide_on stamps, not clock')
     return config
+
+
+def plant_latency(values: dict, params: SwarmParams) -> PlantLatency | None:
+    """Return the compensation of the plant's pose latency, or None without latency.
+
+    It composes with the imperfect links: the poses are first brought forward to the
+    current step through the bits the robots applied (those the node sent, after the
+    links' downlink), so that the links then act on the poses of now, as on an ideal
+    plant's.
+
+    Raises:
+        SwarmClfError: A negative latency, or a latency with decide_on clock (whose poses
+            are brought to the decision time from their stamps already).
+
+    """
+    latency = values['plant_latency']
+    compensation = PlantLatency(params, latency, values['num_robots'])
+    if not latency:
+        return None
+    if values['decide_on'] == 'clock':
+        raise SwarmClfError(f'plant_latency = {latency} counts periods of pose sets: it needs '
+                            'decide_on stamps, not clock (decide_on clock brings each pose '
+                            'to the decision time from its own stamp)')
+    return compensation
 
 
 def too_close_warning(last_xy: np.ndarray, params: SwarmParams, strategy: str,

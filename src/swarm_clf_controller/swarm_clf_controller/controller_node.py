@@ -27,6 +27,11 @@ strategy and publishes each robot's bit on ``<prefix>_<i>/mode`` (or all in one
   time with the model and the bits already sent (:mod:`swarm_core.clocked`): robots that
   stamp their own poses; a robot whose pose is older than ``max_pose_age`` is stale.
 
+With ``plant_latency`` L > 0 (decide_on stamps), the plant's poses are L periods late
+(mujoco_plant's pose_latency, a motion-capture pipeline): each set is brought forward
+through the bits this node sent in the L periods since (:mod:`swarm_core.latency`), and
+decided on as the poses of now. The imperfect links, if any, then act on those poses.
+
 Nothing that arrives on a topic can stop it: a malformed pose is rejected with a
 warning, a robot whose pose is missing gets mode 0 and the others go on. One robot's bad
 clock costs only that robot, which the log names; a jump of the poses' time needs several
@@ -51,7 +56,7 @@ import time
 import numpy as np
 from rclpy.clock import Clock, ClockType
 from swarm_clf_controller.control import (Backlog, control_config, link_config,
-                                          stale_obstacles, too_close_warning)
+                                          plant_latency, stale_obstacles, too_close_warning)
 from swarm_clf_controller.specs import node_specs
 from swarm_core.clocked import clocked_poses, SentBits
 from swarm_core.geometry import poses_from_fields
@@ -96,6 +101,8 @@ class ControllerNode(SwarmNode):
         self._link_config = link_config(self._values)
         self.links = (None if self._link_config is None else
                       Links(self._link_config, self.params, (), n))
+        #: The plant's pose latency compensated (swarm_core.latency), or None.
+        self.latency = plant_latency(self._values, self.params)
         self.sent = SentBits(n)
         self._stale_before = np.zeros(0, dtype=np.int64)
         self._modes_out = ModeOutput(self, n, prefix, transport)
@@ -162,6 +169,9 @@ class ControllerNode(SwarmNode):
         """Validate and take a full set of parameter values (start-up or runtime)."""
         before = (getattr(self, 'strategy', None), getattr(self, '_values', {}).get('shield'))
         self.params, self.strategy, self.target, self.bounds = control_config(candidate)
+        latency = getattr(self, 'latency', None)
+        if latency is not None:
+            latency.params = self.params  # it predicts with the current model
         if before[0] is not None and before != (self.strategy, candidate['shield']):
             self._warn_if_too_close(self.strategy, candidate['shield'])
 
@@ -302,6 +312,8 @@ class ControllerNode(SwarmNode):
         """Start over: the poses went back in time together (a restarted simulator)."""
         if self._link_config is not None:
             self.links = Links(self._link_config, self.params, (), self.num_robots)
+        if self.latency is not None:
+            self.latency.reset()
         self._last_xy[:] = np.nan
         self._last_stamp[:] = 0
         self._last_message = None
@@ -332,6 +344,8 @@ class ControllerNode(SwarmNode):
         """Drop a pose set of a backlog: say so once, when the node starts dropping."""
         self.health.drop()
         self.dropped += 1
+        if self.latency is not None:
+            self.latency.hold()  # no bits for that step: the robots keep the previous ones
         message = self._backlog.drop(pose_set.stamp_ns, why, age, time.monotonic())
         if message is not None:
             self.get_logger().warn(message)
@@ -400,6 +414,9 @@ class ControllerNode(SwarmNode):
                 'they report again', throttle_duration_sec=5.0)
         if pose_set.present.size >= 2:
             poses = decided if decided is not None else poses_from_fields(pose_set.rows)
+            if self.latency is not None:
+                # The plant's late poses, brought forward through the bits sent since.
+                poses = self.latency.predict(poses, pose_set.present)
             self._last_xy[pose_set.present] = poses[:, :2]
             self._last_stamp[pose_set.present] = pose_set.stamp_ns
             present = pose_set.present
@@ -459,6 +476,8 @@ class ControllerNode(SwarmNode):
             self._drop(pose_set, f'{age:.3f} s old once decided, more than max_pose_age = '
                        f'{self._values["max_pose_age"]} s', age)
             return msg
+        if self.latency is not None:
+            self.latency.record(modes)  # what the robots apply over the coming period
         self.decisions += 1
         self._last_message = msg
         self._duplicates = 0

@@ -69,6 +69,11 @@ CONTROLLER_SPECS = {
                           "centres shield_margin further inside the bounds), e.g. a plant's "
                           'declared_pose_error in simulator_info; 0: the exact shield [m]',
                           0.0, 1.0),
+    'plant_latency': Spec(0, "The plant's poses are this many periods late (e.g. "
+                          "mujoco_plant's pose_latency): decide on them brought forward "
+                          'through the bits already sent (swarm_core.latency); compensates a '
+                          "real delay, unlike the links' pose_delay, which simulates one "
+                          '(decide_on stamps) [periods]', 0, 1000, read_only=True),
     **_link_specs(),
     'kernel': Spec('auto', 'How clf_ca and clf_track evaluate the law: auto (compiled with '
                    'numba from N = 64), numpy, numba (exact, the same bits) or tree '

@@ -22,7 +22,11 @@ and the physics lags the model most).
 
 With latency L and noise, the prediction starts from the pose as measured (the physics'
 pose L periods before x_k, plus uniform noise) and is compared with the physics' pose
-x_{k+1}: the error a controller that trusts its measurements makes over one period.
+x_{k+1}: the error a controller that trusts its measurements makes over one period. With
+`compensate`, the measured pose is first brought forward through the modes applied in the
+L periods since (`swarm_core.latency.PlantLatency`, the prediction of a controller that
+knows its own bits), then one more period with the period's mode: the error of the
+controller's plant_latency.
 """
 
 from __future__ import annotations
@@ -32,21 +36,31 @@ from typing import Any
 import numpy as np
 from swarm_core.dynamics import step
 from swarm_core.geometry import wrap_angle
+from swarm_core.latency import PlantLatency
 from swarm_core.params import SwarmParams
 from swarm_mujoco.model import MujocoSwarm, Physics
 
-__all__ = ['MODEL_POSITION_ERROR', 'declared_pose_error', 'mismatch', 'period_errors']
+__all__ = ['MODEL_HEADING_ERROR', 'MODEL_POSITION_ERROR', 'declared_pose_error', 'mismatch',
+           'period_errors']
 
 #: The largest position error of one period of physics against the kinematic model at
 #: the default constants (`Physics()`) and Table 1, without latency or noise [m]: 4.32 mm
-#: measured (docs/mujoco.md, mode 0 after a switch), rounded up to 4.4 mm. Not a bound for
-#: other constants: measure those with `period_errors`.
-MODEL_POSITION_ERROR = 0.0044
+#: measured at seed 4 (docs/mujoco.md, mode 0 after a switch), 4.47 mm over seeds 0 to 9,
+#: rounded up to 4.6 mm. Not a bound for other constants: measure those with
+#: `period_errors`.
+MODEL_POSITION_ERROR = 0.0046
+
+#: The largest heading error of one period of physics against the kinematic model, at the
+#: same constants [rad]: 82.3 mrad measured (`period_errors`, 300 periods, seeds 0 to 9,
+#: after a switch), rounded up to 90 mrad. Only the compensated bound takes it: a heading error
+#: turns the chords of the periods predicted after it.
+MODEL_HEADING_ERROR = 0.09
 
 
 def period_errors(params: SwarmParams, phys: Physics | None = None, *, periods: int = 300,
                   robots: int = 4, p_switch: float = 0.3, seed: int = 0, latency: int = 0,
-                  noise_xy: float = 0.0, noise_theta: float = 0.0) -> dict[str, np.ndarray]:
+                  noise_xy: float = 0.0, noise_theta: float = 0.0,
+                  compensate: bool = False) -> dict[str, np.ndarray]:
     """Drive `robots` robots, 2 m apart, by random modes; return per-period errors.
 
     Args:
@@ -59,6 +73,9 @@ def period_errors(params: SwarmParams, phys: Physics | None = None, *, periods: 
         latency: Periods by which the measured pose is late.
         noise_xy: Bound of the uniform noise on the measured x and y [m].
         noise_theta: Bound of the uniform noise on the measured theta [rad].
+        compensate: Bring the measured pose forward through the modes of the `latency`
+            periods since it (fewer at the start, where the robots stood still) before
+            the period's step.
 
     Returns:
         'position' [m] and 'heading' [rad] errors, 'mode' (bool) and 'switched' (bool,
@@ -77,13 +94,15 @@ def period_errors(params: SwarmParams, phys: Physics | None = None, *, periods: 
     switched = np.empty((periods, robots), dtype=bool)
     history = [poses] * (latency + 1)
     bound = np.array([noise_xy, noise_xy, noise_theta])
+    sent = PlantLatency(params, latency if compensate else 0, robots)
     for k in range(periods):
         new_modes = modes ^ (rng.random(robots) < p_switch) if k else modes
         switched[k] = (new_modes != modes) if k else True
         modes = new_modes
         measured = history[0] + rng.uniform(-1.0, 1.0, poses.shape) * bound
-        predicted = step(measured, modes, params)
+        predicted = step(sent.predict(measured), modes, params)
         poses = swarm.apply(modes)
+        sent.record(modes)
         history = history[1:] + [poses]
         out['position'][k] = np.hypot(*(poses[:, :2] - predicted[:, :2]).T)
         out['heading'][k] = np.abs(wrap_angle(poses[:, 2] - predicted[:, 2]))
@@ -93,7 +112,9 @@ def period_errors(params: SwarmParams, phys: Physics | None = None, *, periods: 
 
 def declared_pose_error(params: SwarmParams, latency: int = 0, noise_xy: float = 0.0,
                         noise_theta: float = 0.0,
-                        model_error: float = MODEL_POSITION_ERROR) -> float:
+                        model_error: float = MODEL_POSITION_ERROR, *,
+                        compensated: bool = False,
+                        model_heading_error: float = MODEL_HEADING_ERROR) -> float:
     """Return mujoco_plant's declared bound on each robot's position error per period [m].
 
     The bound a robust shield takes (`swarm_core.shield.shield`'s margin, the controller's
@@ -109,8 +130,27 @@ def declared_pose_error(params: SwarmParams, latency: int = 0, noise_xy: float =
       centre, and on theta within noise_theta, which turns the chord by as much:
       noise_theta v_max T.
 
-    With the default constants, a latency of 1 period and no noise it is 10.7 mm
-    (measured: 9.9 mm max), with 2 mm of noise and no latency 7.2 mm (measured 6.5 mm).
+    With the default constants, a latency of 1 period and no noise it is 10.9 mm
+    (measured: 10.1 mm max), with 2 mm and 10 mrad of noise and no latency 7.5 mm
+    (measured 6.5 mm).
+
+    `compensated`: the controller brings the measured pose forward through the bits of the
+    `latency` periods since (its plant_latency), so the prediction is `latency` + 1 periods
+    of the model from the measured pose, and the errors of those periods add up:
+
+    - `model_error` per period, (latency + 1) times;
+    - each period's heading error turns the chords of the periods after it: the model's
+      heading error, up to `model_heading_error` per period, enters period i (0 to
+      latency) as i model_heading_error, turning its chord (at most v_max T) by as much:
+      latency (latency + 1) / 2 model_heading_error v_max T;
+    - noise: sqrt(2) noise_xy off the centre, and noise_theta turns every one of the
+      latency + 1 chords: (latency + 1) noise_theta v_max T.
+
+    Without latency it equals the uncompensated bound; with it, latency v_max T of
+    unmodelled motion becomes latency model errors (with the default constants, 9.7 mm
+    instead of 10.9 mm at 1 period, measured 6.2 mm; 15.3 mm instead of 17.2 mm at 2,
+    measured 7.1 mm: a worst case, reached only if every period's error points the same
+    way).
 
     Args:
         params: The robot model (its wheel speeds and T).
@@ -119,6 +159,9 @@ def declared_pose_error(params: SwarmParams, latency: int = 0, noise_xy: float =
         noise_theta: Bound of the uniform noise on theta [rad] (pose_noise_theta).
         model_error: The physics' own error per period [m] (default: measured at the
             default constants).
+        compensated: The bound for poses brought forward through the bits sent (above).
+        model_heading_error: The physics' own heading error per period [rad] (only with
+            `compensated`; default: measured at the default constants).
 
     Returns:
         The bound [m]. It holds only for errors within these bounds: not for unbounded
@@ -129,6 +172,11 @@ def declared_pose_error(params: SwarmParams, latency: int = 0, noise_xy: float =
     v_max = max(abs(params.v_t0), abs(params.v_t1))
     w_max = max(abs(params.omega0), abs(params.omega1))
     chord = v_max * params.T
+    if compensated:
+        periods = latency + 1
+        turned = 0.5 * latency * periods * model_heading_error * chord
+        noise = np.sqrt(2.0) * noise_xy + periods * noise_theta * chord
+        return float(periods * model_error + turned + noise)
     late = latency * params.T * (v_max + w_max * chord)
     noise = np.sqrt(2.0) * noise_xy + noise_theta * chord
     return float(model_error + late + noise)

@@ -55,7 +55,7 @@ def test_declared_pose_error_adds_latency_and_noise_to_the_model_error():
     assert late == pytest.approx(2 * P.T * (v_max + w_max * v_max * P.T))
     noisy = declared_pose_error(P, noise_xy=0.002, noise_theta=0.01) - MODEL_POSITION_ERROR
     assert noisy == pytest.approx(np.sqrt(2.0) * 0.002 + 0.01 * v_max * P.T)
-    assert declared_pose_error(P, 1, NOISE) == pytest.approx(0.01354, abs=1e-5)
+    assert declared_pose_error(P, 1, NOISE) == pytest.approx(0.01374, abs=1e-5)
 
 
 @pytest.mark.parametrize('latency, noise', [(0, 0.0), (LATENCY, NOISE)])

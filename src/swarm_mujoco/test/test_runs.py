@@ -129,13 +129,14 @@ def test_the_store_resumes_and_skips_a_truncated_line(tmp_path, monkeypatch, cap
     files = sorted((tmp_path / 'runs').glob('*.jsonl'))
     assert [f.name for f in files] == [
         'n6_clf_ca_kinematic_lat1_noise2mm.jsonl', 'n6_clf_ca_mujoco_lat1_noise2mm.jsonl',
-        'n6_clf_ca_robust_kinematic_lat1_noise2mm.jsonl',
-        'n6_clf_ca_robust_mujoco_lat1_noise2mm.jsonl']
+        'n6_clf_ca_robust+comp_kinematic_lat1_noise2mm.jsonl',
+        'n6_clf_ca_robust+comp_mujoco_lat1_noise2mm.jsonl']
     summary = json.loads((tmp_path / 'summary.json').read_text())
     assert summary['status'] == '4 cells of 4 complete (8 of 8 runs)'
     robust = next(g for g in summary['groups'] if g['cell'] == files[3].stem)
     assert robust['plant'] == 'mujoco' and robust['runs_with_contact'] == 0
-    assert robust['runs'] == 2 and robust['complete'] and robust['strategy'] == 'clf_ca_robust'
+    assert robust['runs'] == 2 and robust['complete']
+    assert robust['strategy'] == 'clf_ca_robust+comp'
     assert (tmp_path / 'physics.md').exists() and (tmp_path / 'physics.png').exists()
     calls = []
     real = physics.task

@@ -69,6 +69,8 @@
     pose_latency: 0         # poses published this many periods late [periods]
     pose_noise_xy: 0.0      # bound of uniform noise on x and y [m] (seeded)
     pose_noise_theta: 0.0   # bound of uniform noise on theta [rad] (seeded)
+    pose_qos: reliable      # reliable | sensor (best effort, as mocap drivers; realtime only)
+    odometry: false         # also nav_msgs/Odometry from wheel encoders on <prefix>_<i>/odom
     timing_mode: lockstep  # lockstep | realtime
     duration: 40.0      # simulated seconds, then the node exits [s]; 0 = forever
     wait_for: [controller_node, metrics_node]  # lockstep: matched by name before step 0
@@ -91,6 +93,7 @@
     bounds: []          # shield rectangle [xmin, xmax, ymin, ymax] [m]; empty: none
     bounds_margin: 0.0  # [m]
     shield_margin: 0.0  # robust shield: bound on each pose's error per period [m]
+    plant_latency: 0    # the plant's poses are this late, brought forward [periods]
     kernel: auto        # auto | numpy | numba | tree (clf_ca, clf_track)
     pose_delay: 0       # imperfect links [samples] (swarm_core.links)
     bit_delay: 0        # [samples]
