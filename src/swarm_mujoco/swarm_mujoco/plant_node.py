@@ -239,6 +239,11 @@ class MujocoPlantNode(PlantNode):
                 'declared_pose_error': declared_pose_error(
                     self.params, int(v['pose_latency']), float(v['pose_noise_xy']),
                     float(v['pose_noise_theta'])),
+                # The bound for a controller that brings the poses forward
+                # (plant_latency = pose_latency).
+                'declared_pose_error_compensated': declared_pose_error(
+                    self.params, int(v['pose_latency']), float(v['pose_noise_xy']),
+                    float(v['pose_noise_theta']), compensated=True),
                 'contacts': physics.contacts.as_dict(),
             },
         }

@@ -120,5 +120,7 @@ def test_the_plant_declares_its_bound_and_the_shield_holds_on_it():
     start = dense_start(n, 3, P.d_safe + 2.0 * margin)
     info = plant_run(n, start, margin)
     assert info['declared_pose_error'] == margin
+    assert info['declared_pose_error_compensated'] == declared_pose_error(
+        P, LATENCY, NOISE, compensated=True) < margin
     assert info['contacts']['count'] == 0
     assert plant_run(n, start, 0.0)['contacts']['count'] > 0  # the exact shield touches
