@@ -416,16 +416,20 @@ def markdown(groups: list[dict[str, Any]], mism: list[dict[str, Any]], status: s
         '(`swarm_mujoco.runs.physics_run`). The kinematic reference is the same loop '
         "with the core's `step` as the plant. Table 2 set-up: T = 0.033 s, 40 s, "
         'initial poses `random_poses(N, seed, 3.2 m x 2.0 m)`, seeds 0..runs-1. Ideal '
-        "shield: margin 0; robust: margin = mujoco_plant's declared pose error "
-        '(`swarm_mujoco.mismatch.declared_pose_error`) of the latency and noise. '
+        'shield (clf_ca): margin 0, on the poses as measured; robust (clf_ca_robust+comp): '
+        'the poses brought forward through the bits already sent (as the controller\'s '
+        '`plant_latency` does, `swarm_core.latency.PlantLatency`), margin = mujoco_plant\'s '
+        'compensated declared pose error (`swarm_mujoco.mismatch.declared_pose_error(..., '
+        'compensated=True)`) of the latency and noise. '
         'Collisions: pairs starting to be closer than 2 r (as swarm_analyze counts '
         'them); contacts: MuJoCo body contacts between robot discs (onsets). '
         'metrics_mismatches is 0 by construction: the metrics are computed once from the '
         'true poses, nothing is recorded to check them against.', '',
         'What the robust shield assumes: over each period every true centre stays within '
-        "the margin of the kinematic model's path from the pose as measured (the declared "
-        'bound: the model error measured at the default physical constants, plus latency '
-        'times the largest speed, plus the noise bound). It guarantees nothing for '
+        "the margin of the kinematic model's path from the pose brought forward (the "
+        'compensated bound: latency + 1 periods of the model error measured at the '
+        'default physical constants, the heading errors\' turn of the later chords, plus '
+        'the noise bound), and every bit sent arrives. It guarantees nothing for '
         'unbounded noise, a latency beyond the declared one, other physical constants, or '
         'once bodies touch. sa has no shield: its own stop keeps bodies from overlapping '
         '(2 r) on the poses as measured.', '',
