@@ -18,9 +18,9 @@ One run (`RunData` from `run_data.read_run`) gives a `TimeSeries` (kappa, delta,
 eta, V, V-dot, min distance, collisions and Sigma over time; the recorded /swarm/metrics,
 else recomputed from the poses) and a `MetricsCheck` (the metrics recomputed from the
 recorded poses with the core modules against the recorded /swarm/metrics; V and V-dot
-against the controller's recorded decisions). `collision_events` and `time_to_kappa1`
-are the per-run figures of merit. Summaries of many runs, and the files they are
-written to, are in `swarm_analysis.summary`.
+against the controller's recorded decisions). `collision_events` (from
+swarm_core.metrics) and `time_to_kappa1` are the per-run figures of merit. Summaries of
+many runs, and the files they are written to, are in `swarm_analysis.summary`.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ import math
 import numpy as np
 from swarm_analysis.bag_metadata import run_info_value
 from swarm_analysis.run_data import RunData
+from swarm_core.metrics import collision_events
 from swarm_core.params import SwarmClfError, SwarmParams
 
 __all__ = [
@@ -192,40 +193,6 @@ def time_to_kappa1(series: TimeSeries) -> float:
     """Return the first time [s, from the run start] at which kappa = 1, NaN if never."""
     hits = np.nonzero(series.kappa >= _KAPPA_ONE)[0]
     return float(series.t[hits[0]]) if hits.size else math.nan
-
-
-def collision_events(poses: np.ndarray, r: float) -> tuple[int, int]:
-    """Count collisions in a pose sequence.
-
-    Args:
-        poses: (K, N, 3) poses over time, m.
-        r: Robot radius, m; two bodies overlap when their centres are closer than 2 r.
-
-    Returns:
-        (events, steps): pairs starting to overlap (an overlap at the first sample counts
-        as an event), and samples with at least one overlapping pair.
-
-    """
-    poses = np.asarray(poses, dtype=np.float64)
-    k, n = poses.shape[:2]
-    if k == 0 or n < 2:
-        return 0, 0
-    from swarm_core.metrics import close_pairs, DENSE_MAX_N
-    if n <= DENSE_MAX_N:
-        i, j = np.triu_indices(n, 1)
-        d = np.hypot(poses[:, i, 0] - poses[:, j, 0], poses[:, i, 1] - poses[:, j, 1])
-        hit = d < 2.0 * r
-        onsets = int(hit[0].sum()) + int((hit[1:] & ~hit[:-1]).sum())
-        return onsets, int(hit.any(axis=1).sum())
-    events = steps = 0
-    previous: set[tuple[int, int]] = set()
-    for pose in poses:
-        ii, jj = close_pairs(pose[:, :2], 2.0 * r)
-        current = set(zip(ii.tolist(), jj.tolist()))
-        events += len(current - previous)
-        steps += bool(current)
-        previous = current
-    return events, steps
 
 
 # -- one run: the metrics check ---------------------------------------------------------

@@ -37,6 +37,7 @@ __all__ = [
     'Metrics',
     'close_pairs',
     'collision_count',
+    'collision_events',
     'compute_metrics',
     'dispersion',
     'eta',
@@ -192,6 +193,39 @@ def close_pairs(positions: np.ndarray, radius: float) -> tuple[np.ndarray, np.nd
     d = np.hypot(positions[i, 0] - positions[j, 0], positions[i, 1] - positions[j, 1])
     keep = d < radius
     return i[keep], j[keep]
+
+
+def collision_events(poses: np.ndarray, r: float) -> tuple[int, int]:
+    """Count collisions in a pose sequence.
+
+    Args:
+        poses: (K, N, 3) poses over time, m.
+        r: Robot radius, m; two bodies overlap when their centres are closer than 2 r.
+
+    Returns:
+        (events, steps): pairs starting to overlap (an overlap at the first sample counts
+        as an event), and samples with at least one overlapping pair.
+
+    """
+    poses = np.asarray(poses, dtype=np.float64)
+    k, n = poses.shape[:2]
+    if k == 0 or n < 2:
+        return 0, 0
+    if n <= DENSE_MAX_N:
+        i, j = np.triu_indices(n, 1)
+        d = np.hypot(poses[:, i, 0] - poses[:, j, 0], poses[:, i, 1] - poses[:, j, 1])
+        hit = d < 2.0 * r
+        onsets = int(hit[0].sum()) + int((hit[1:] & ~hit[:-1]).sum())
+        return onsets, int(hit.any(axis=1).sum())
+    events = steps = 0
+    previous: set[tuple[int, int]] = set()
+    for pose in poses:
+        ii, jj = close_pairs(pose[:, :2], 2.0 * r)
+        current = set(zip(ii.tolist(), jj.tolist()))
+        events += len(current - previous)
+        steps += bool(current)
+        previous = current
+    return events, steps
 
 
 def kappa(poses: np.ndarray, r: float) -> float | np.ndarray:

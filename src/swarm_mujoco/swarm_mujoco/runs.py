@@ -111,29 +111,6 @@ def robust_margin(params: SwarmParams, latency: int, noise_xy: float, noise_thet
     return float(declared_pose_error(params, latency, noise_xy, noise_theta)), False
 
 
-def _collision_events(poses: np.ndarray, r: float) -> tuple[int, int]:
-    """Return (pairs starting to be closer than 2 r, steps with such a pair).
-
-    As swarm_analysis.analysis.collision_events counts them: an overlap at the first
-    step counts as an event.
-    """
-    k, n = poses.shape[:2]
-    if n <= mt.DENSE_MAX_N:
-        i, j = np.triu_indices(n, 1)
-        d = np.hypot(poses[:, i, 0] - poses[:, j, 0], poses[:, i, 1] - poses[:, j, 1])
-        hit = d < 2.0 * r
-        return int(hit[0].sum()) + int((hit[1:] & ~hit[:-1]).sum()), int(hit.any(axis=1).sum())
-    events = steps = 0
-    previous: set[tuple[int, int]] = set()
-    for pose in poses:
-        ii, jj = mt.close_pairs(pose[:, :2], 2.0 * r)
-        current = set(zip(ii.tolist(), jj.tolist()))
-        events += len(current - previous)
-        steps += bool(current)
-        previous = current
-    return events, steps
-
-
 def simulate(num_robots: int, seed: int, strategy: str = 'clf_ca', shield: str = 'ideal',
              latency: int = 0, noise_xy: float = 0.0, noise_theta: float | None = None,
              duration: float = 40.0, params: SwarmParams | None = None,
@@ -212,7 +189,7 @@ def simulate(num_robots: int, seed: int, strategy: str = 'clf_ca', shield: str =
     hits = np.nonzero(kappas >= KAPPA_ONE)[0]
     final = mt.compute_metrics(traj[-1], params)
     closest = float(np.min(mt.min_pair_distance(traj)))
-    events, event_steps = _collision_events(traj, r)
+    events, event_steps = mt.collision_events(traj, r)
     contacts = swarm.contacts if swarm is not None else None
     record: dict[str, Any] = {
         'strategy': label(strategy, shield, compensate), 'law': strategy, 'shield': shield,

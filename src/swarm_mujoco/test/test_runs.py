@@ -24,13 +24,12 @@ from types import ModuleType
 
 import numpy as np
 import pytest
-from swarm_analysis.analysis import collision_events
 from swarm_core.geometry import transmit_poses
 from swarm_core.initial import random_poses
 from swarm_core.params import SwarmParams
 from swarm_core.rollout import rollout
 from swarm_mujoco.mocap import Mocap, NOISE_STREAM
-from swarm_mujoco.runs import _collision_events, physics_run, simulate
+from swarm_mujoco.runs import physics_run, simulate
 
 P = SwarmParams()
 SCRIPTS = Path(__file__).resolve().parents[3] / 'scripts'
@@ -99,14 +98,6 @@ def test_a_physics_run_is_deterministic_and_counts_contacts():
     kinematic = physics_run(4, 1, 'clf_ca', 'robust', latency=1, noise_xy=0.002,
                             duration=1.5, plant='kinematic')
     assert kinematic['contacts'] is None and kinematic['delta'] != a['delta']
-
-
-def test_collisions_are_counted_as_swarm_analyze_counts_them():
-    rng = np.random.default_rng(5)
-    poses = rng.uniform(0.0, 0.5, size=(40, 6, 3))  # dense: pairs overlap and part
-    events, steps = _collision_events(poses, P.r)
-    assert (events, steps) == collision_events(poses, P.r)
-    assert events > steps > 0
 
 
 def test_physics_safety_prints_its_json_line(capsys):
