@@ -344,9 +344,14 @@ class PoseCollector:
         self._open_stamp = stamp_ns
         self._open_since = now
         self._opened += 1
-        self._rows = dict(zip(robots.tolist(), np.asarray(rows, dtype=float)))
-        if len(self._rows) >= self._expected():
-            closed.append(self._close())
+        if robots.size >= self._expected() and bool((np.diff(robots) > 0).all()):
+            # Every robot expected, ascending and each once: the set closes at once, with
+            # the frame's arrays as they are (a copy), no per-robot rows.
+            closed.append(self._close(robots.copy(), np.array(rows, dtype=float)))
+        else:
+            self._rows = dict(zip(robots.tolist(), np.asarray(rows, dtype=float)))
+            if len(self._rows) >= self._expected():
+                closed.append(self._close())
         return [Offer.ACCEPTED] * robots.size, closed
 
     def _expected(self) -> int:
@@ -474,16 +479,22 @@ class PoseCollector:
         closed = self._open_held(stamp, sorted(self._held_at[stamp]), now)
         return closed[0] if closed else self._close()
 
-    def _close(self) -> PoseSet:
+    def _close(self, present: np.ndarray | None = None,
+               rows: np.ndarray | None = None) -> PoseSet:
+        """Close the open set: its rows, or `present` (ascending, each once) and `rows`."""
         stamp = self._open_stamp
         if stamp is None:  # pragma: no cover - only an open set is closed
             raise RuntimeError('no open pose set to close')
-        present = np.array(sorted(self._rows), dtype=np.int64)
-        missing = np.setdiff1d(np.arange(self.num_robots), present)
-        rows = (np.stack([self._rows[int(i)] for i in present]) if present.size
-                else np.zeros((0, 6)))
+        if present is None or rows is None:
+            present = np.array(sorted(self._rows), dtype=np.int64)
+            rows = (np.stack([self._rows[int(i)] for i in present]) if present.size
+                    else np.zeros((0, 6)))
+        # The robots not in the set, ascending (np.setdiff1d of 0..N-1, in O(N)).
+        out = np.ones(self.num_robots, dtype=bool)
+        out[present] = False
+        missing = np.flatnonzero(out)
         if present.size >= 2:
-            newly = tuple(int(i) for i in missing if not self._absent[i])
+            newly = tuple(missing[~self._absent[missing]].tolist())
             self._absent[missing] = True
             self._absent_count = int(self._absent.sum())
             self.last_closed = stamp

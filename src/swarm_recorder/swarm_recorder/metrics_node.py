@@ -341,9 +341,12 @@ class MetricsNode(SwarmNode):
             return None if Offer.FUTURE in fates else stamp_ns
         if Offer.RESTART in fates:
             self._new_run(f'the poses went back to stamp {stamp_ns} ns')
-        for i, fate, row in zip(robots.tolist(), fates, rows):
-            if fate in (Offer.ACCEPTED, Offer.RESTART):
-                self.join.store(i, stamp_ns, row, self.written_stamp_ns)
+        kept = fates.count(Offer.ACCEPTED) + fates.count(Offer.RESTART)
+        if kept < len(fates):
+            keep = np.fromiter((f in (Offer.ACCEPTED, Offer.RESTART) for f in fates),
+                               dtype=bool, count=len(fates))
+            robots, rows = robots[keep], rows[keep]
+        self.join.store_frame(robots, stamp_ns, rows, self.written_stamp_ns)
         self._try_publish()
         return None if Offer.FUTURE in fates else stamp_ns
 

@@ -38,7 +38,8 @@ class Step(Generic[D]):
         stamp_ns: Stamp of the decision and of the poses [ns].
         decision: The decision, as it was given to `StepJoin.decide`.
         robots: Indices (M,) int64 of the robots it decided on whose poses came, in order.
-        rows: Their pose rows stacked (M, F), or None when M < 2 (nothing to measure).
+        rows: Their pose rows stacked (M, F) as floats, or None when M < 2 (nothing to
+            measure).
         decided: How many robots it decided on (all but its stale ones).
 
     """
@@ -50,11 +51,20 @@ class Step(Generic[D]):
     decided: int
 
 
+@dataclasses.dataclass
+class _Poses:
+    """The pose rows of one stamp: `block` (N, F), row i robot i's where `has` (N,)."""
+
+    block: np.ndarray
+    has: np.ndarray
+
+
 class StepJoin(Generic[D]):
     """Poses by stamp and robot, joined with the decisions of those stamps.
 
     Attributes:
-        rows: Pose rows by stamp and robot, until the decision of that stamp is measured.
+        rows: Pose rows by stamp (for each, every robot's row and whether it came), until
+            the decision of that stamp is measured.
         robot_newest: The newest stamp (N,) of each robot's poses [ns].
         decisions: Decisions waiting for poses by stamp: (decision, stale robots, since).
         early: Decisions stamped before the run's metrics written: a next run's, kept
@@ -81,7 +91,7 @@ class StepJoin(Generic[D]):
 
     def next_run(self) -> None:
         """Forget the run's poses and decisions; the early decisions become the new run's."""
-        self.rows: dict[int, dict[int, np.ndarray]] = {}
+        self.rows: dict[int, _Poses] = {}
         self.robot_newest = np.full(self.num_robots, np.iinfo(np.int64).min, dtype=np.int64)
         self.decisions: dict[int, tuple[D, frozenset[int], float]] = self.early
         self.early = {}
@@ -92,10 +102,46 @@ class StepJoin(Generic[D]):
         `floor_ns` is the stamp of the newest step measured: a pose of it or before is not
         kept, but it still says that the robot's poses have passed its stamp.
         """
-        self.robot_newest[index] = max(self.robot_newest[index], stamp_ns)
+        if stamp_ns > self.robot_newest[index]:
+            self.robot_newest[index] = stamp_ns
         if stamp_ns <= floor_ns:
             return
-        self.rows.setdefault(stamp_ns, {})[index] = row
+        at = self.rows.get(stamp_ns)
+        if at is None:
+            at = self._at(stamp_ns, np.shape(row))
+        at.block[index] = row
+        at.has[index] = True
+        if len(self.rows) > self.limit:
+            self._trim()
+
+    def store_frame(self, robots: np.ndarray, stamp_ns: int, rows: np.ndarray,
+                    floor_ns: int) -> None:
+        """Keep the rows (M, F) of robots (M,), each once, of one stamp: `store` of each.
+
+        In NumPy over the frame, whatever M.
+        """
+        robots = np.asarray(robots, dtype=np.int64)
+        if robots.size == 0:
+            return
+        self.robot_newest[robots] = np.maximum(self.robot_newest[robots], stamp_ns)
+        if stamp_ns <= floor_ns:
+            return
+        rows = np.asarray(rows, dtype=float)
+        at = self._at(stamp_ns, rows.shape[1:])
+        at.block[robots] = rows
+        at.has[robots] = True
+        if len(self.rows) > self.limit:
+            self._trim()
+
+    def _at(self, stamp_ns: int, shape: tuple[int, ...]) -> _Poses:
+        """Return the poses of `stamp_ns`, new (float rows of `shape`) if none yet."""
+        at = self.rows.get(stamp_ns)
+        if at is None:
+            at = self.rows[stamp_ns] = _Poses(np.zeros((self.num_robots, *shape)),
+                                              np.zeros(self.num_robots, dtype=bool))
+        return at
+
+    def _trim(self) -> None:
         while len(self.rows) > self.limit:
             del self.rows[min(self.rows)]
 
@@ -133,14 +179,16 @@ class StepJoin(Generic[D]):
         while self.decisions:
             stamp = min(self.decisions)
             decision, stale, since = self.decisions[stamp]
-            rows = self.rows.get(stamp, {})
-            decided = [i for i in range(self.num_robots) if i not in stale]
-            have = [i for i in decided if i in rows]
-            waiting = [i for i in decided if i not in rows and self.robot_newest[i] <= stamp]
-            if waiting and now - since <= timeout:
+            at = self.rows.get(stamp)
+            decided = np.ones(self.num_robots, dtype=bool)
+            decided[[i for i in stale if 0 <= i < self.num_robots]] = False
+            has = at.has if at is not None else np.zeros(self.num_robots, dtype=bool)
+            have = np.flatnonzero(decided & has)
+            waiting = decided & ~has & (self.robot_newest <= stamp)
+            if waiting.any() and now - since <= timeout:
                 return
             del self.decisions[stamp]
             for old in [s for s in self.rows if s <= stamp]:
                 del self.rows[old]
-            stacked = np.stack([rows[i] for i in have]) if len(have) >= 2 else None
-            yield Step(stamp, decision, np.asarray(have, dtype=np.int64), stacked, len(decided))
+            stacked = at.block[have] if at is not None and have.size >= 2 else None
+            yield Step(stamp, decision, have.astype(np.int64), stacked, int(decided.sum()))

@@ -128,6 +128,26 @@ def _pose_array_layout(data: bytes | bytearray | memoryview) -> tuple[int, int, 
     return stamp_ns, count, offset, order
 
 
+def _pose_block(data: bytes | bytearray | memoryview,
+                num_poses: int | None) -> tuple[int, np.ndarray]:
+    """Return (stamp ns, (M, 7) read-only view of the pose block, in the data's byte order).
+
+    Raises:
+        ValueError: As `decode_pose_array`.
+
+    """
+    stamp_ns, count, offset, order = _pose_array_layout(data)
+    if num_poses is not None and count != num_poses:
+        raise ValueError(f'a PoseArray of {count} poses: this graph has '
+                         f'num_robots = {num_poses}')
+    if count == 0:
+        return stamp_ns, np.zeros((0, 7))
+    if offset + 56 * count > len(data):
+        raise ValueError(f'PoseArray of {count} poses cut short ({len(data)} bytes)')
+    block = np.frombuffer(data, dtype=order + 'f8', count=7 * count, offset=offset)
+    return stamp_ns, block.reshape(count, 7)
+
+
 def decode_pose_array(data: bytes | bytearray | memoryview,
                       num_poses: int | None = None) -> tuple[int, np.ndarray]:
     """Return (stamp ns, (M, 7) [x, y, z, qx, qy, qz, qw]) of a serialized PoseArray.
@@ -143,16 +163,12 @@ def decode_pose_array(data: bytes | bytearray | memoryview,
             not `num_poses` poses.
 
     """
-    stamp_ns, count, offset, order = _pose_array_layout(data)
-    if num_poses is not None and count != num_poses:
-        raise ValueError(f'a PoseArray of {count} poses: this graph has '
-                         f'num_robots = {num_poses}')
-    if count == 0:
-        return stamp_ns, np.zeros((0, 7))
-    if offset + 56 * count > len(data):
-        raise ValueError(f'PoseArray of {count} poses cut short ({len(data)} bytes)')
-    block = np.frombuffer(data, dtype=order + 'f8', count=7 * count, offset=offset)
-    return stamp_ns, block.reshape(count, 7).astype(float)
+    stamp_ns, block = _pose_block(data, num_poses)
+    return stamp_ns, block.astype(float)
+
+
+#: The columns of a pose row (`pose_array_rows`) in a pose of the block: all but z.
+_ROW_COLUMNS = np.array([0, 1, 3, 4, 5, 6])
 
 
 def pose_array_rows(data: bytes | bytearray | memoryview,
@@ -161,20 +177,23 @@ def pose_array_rows(data: bytes | bytearray | memoryview,
 
     The rows are what `swarm_core.pose_sets.PoseCollector` joins; a pose that breaks the
     one pose rule (`swarm_core.geometry.pose_error`: finite fields, unit quaternion) is
-    left out, as a robot whose pose is missing.
+    left out, as a robot whose pose is missing. The rows are read from the bytes with
+    one copy (two when poses are left out).
 
     Raises:
         ValueError: Undecodable bytes, or a frame of another size than `num_robots`
             (refused from its header, before its poses are read).
 
     """
-    stamp_ns, block = decode_pose_array(data, num_robots)
+    stamp_ns, block = _pose_block(data, num_robots)
     with np.errstate(invalid='ignore', over='ignore'):
         norm = np.sqrt((block[:, 3:7] ** 2).sum(axis=1))
         good = (np.isfinite(block).all(axis=1)
                 & (np.abs(norm - 1.0) <= QUATERNION_NORM_TOLERANCE))
     robots = np.flatnonzero(good)
-    return stamp_ns, block[robots][:, [0, 1, 3, 4, 5, 6]], robots
+    rows = (block[:, _ROW_COLUMNS] if robots.size == block.shape[0]
+            else block[robots][:, _ROW_COLUMNS])
+    return stamp_ns, rows.astype(float, copy=False), robots
 
 
 def encode_mode_frame(modes: np.ndarray, t_ns: int, frame_id: str = '') -> bytes:
