@@ -96,9 +96,9 @@ def run_cmd_vel_graph(config: GraphConfig, shield_margin: float) -> CmdVelRun:
     """
     config = dataclasses.replace(config, timing_mode='lockstep', start_delay=0.0,
                                  plant_options={**config.plant_options,
-                                                'command_input': 'cmd_vel'})
+                                                'command_input': 'cmd_vel'},
+                                 controller_options={'shield_margin': float(shield_margin)})
     values = node_parameters(config)
-    values['controller_node']['shield_margin'] = float(shield_margin)
     robot = values['controller_node']
     values[ADAPTER] = {name: robot[name] for name in ADAPTER_SHARED if name in robot}
     overrides = {node: [Parameter(k, value=v) for k, v in params.items()]

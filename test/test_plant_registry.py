@@ -141,6 +141,17 @@ def test_a_new_plant_package_is_found(toy_plant):
                                                 plant_options={'no_such': 1}))
 
 
+def test_controller_options_reach_the_controller_and_are_checked():
+    from swarm_bringup import graph
+    values = graph.node_parameters(graph.GraphConfig(
+        controller_options={'shield_margin': 0.01, 'plant_latency': 2}))
+    assert values['controller_node']['shield_margin'] == 0.01
+    assert values['controller_node']['plant_latency'] == 2
+    assert 'shield_margin' not in values['simulator_node']
+    with pytest.raises(KeyError, match='controller_node declares no parameter no_such'):
+        graph.node_parameters(graph.GraphConfig(controller_options={'no_such': 1}))
+
+
 def test_swarm_experiment_offers_a_new_plant(toy_plant):
     from swarm_bringup.experiment import build_parser
     args = build_parser().parse_args(['--name', 'x', '--plant', 'toy_plant'])

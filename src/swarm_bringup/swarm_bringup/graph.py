@@ -143,6 +143,9 @@ class GraphConfig:
             loss and noise per direction, compensation, seed), or None: ideal.
         plant_options: Further values of the plant's own parameters (checked against
             its table), over those its record derives from this config.
+        controller_options: Further values of controller_node's parameters (checked
+            against its table), e.g. shield_margin and plant_latency for a plant with
+            late, noisy poses; over those derived from this config.
 
     """
 
@@ -169,6 +172,7 @@ class GraphConfig:
     bounds_margin: float = 0.0
     links: LinkConfig | None = None
     plant_options: Mapping[str, Any] = field(default_factory=dict)
+    controller_options: Mapping[str, Any] = field(default_factory=dict)
 
 
 #: Wall time every graph run gets on top of its steps: start-up, discovery, closing [s].
@@ -222,6 +226,7 @@ def node_parameters(config: GraphConfig) -> dict[str, dict[str, Any]]:
         controller.update(bounds=list(config.bounds), bounds_margin=config.bounds_margin)
     if config.links is not None:
         controller.update(config.links.to_parameters())
+    controller.update(config.controller_options)
     metrics = dict(robot, pose_timeout=pose_timeout, record=config.record,
                    bag_dir=config.bag_dir, run_name=config.run_name)
     markers = dict(robot, pose_timeout=pose_timeout)
