@@ -29,7 +29,8 @@ seconds per wall second over the whole run, the process CPU time per run, and, f
 bag (``run_data.read_run``), the controller's decision time (median of
 SwitchingString.compute_time), next to a bare ``decide()`` of the core at the same N.
 The order of the two executors alternates between repeats. Bags go to a temporary folder
-that is deleted at the end.
+that is deleted at the end. --transport picks the graph's transport (per_robot, the
+default, or batched, or both; one per run of the benchmark).
 
 In the same run, the transport's limit (``transport_limit.measure_all``: two and three
 bare rclpy processes exchanging one PoseArray of N poses and one ModeFrame per step in
@@ -71,6 +72,7 @@ from swarm_core.params import SwarmParams  # noqa: E402
 from swarm_core.strategies import decide  # noqa: E402
 from swarm_ros.domains import hold_process_domain  # noqa: E402
 from swarm_ros.executors import make_executor  # noqa: E402
+from swarm_ros.topics import TRANSPORTS  # noqa: E402
 import transport_limit  # noqa: E402
 
 STRATEGY = 'clf_ca'
@@ -96,6 +98,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help='wall seconds of each timed window of the limit (2)')
     parser.add_argument('--skip-limit', action='store_true',
                         help="do not measure the transport's limit")
+    parser.add_argument('--transport', default='per_robot', choices=TRANSPORTS,
+                        help="the graph's transport: the poses and bits per robot, or in one "
+                             'frame each (per_robot)')
     parser.add_argument('--json', action='store_true',
                         help='print every figure as one JSON object on the last line')
     args = parser.parse_args(argv)
@@ -181,7 +186,8 @@ def executor_of_run_graph(factory: Callable) -> Iterator[None]:
         lockstep.make_executor = saved
 
 
-def one_run(n: int, duration: float, record: bool, bag_dir: str, name: str) -> dict:
+def one_run(n: int, duration: float, record: bool, bag_dir: str, name: str,
+            transport: str = 'per_robot') -> dict:
     """Run the graph once; return its timings (and the decision time from its bag)."""
     marks: list[tuple[int, float]] = []
 
@@ -193,7 +199,7 @@ def one_run(n: int, duration: float, record: bool, bag_dir: str, name: str) -> d
     cpu0 = time.process_time()
     tic = time.perf_counter()
     config = GraphConfig(num_robots=n, duration=duration, strategy=STRATEGY, seed=SEED,
-                         record=record, bag_dir=bag_dir, run_name=name)
+                         record=record, bag_dir=bag_dir, run_name=name, transport=transport)
     result = lockstep.run_graph(config, progress=progress,
                                 domain_id=int(os.environ['ROS_DOMAIN_ID']), log_level='warn')
     wall = time.perf_counter() - tic
@@ -250,7 +256,8 @@ def main(argv: list[str] | None = None) -> int:
     for line in machine_lines():
         print(line)
     print(f'settings    strategy {STRATEGY}, seed {SEED}, {args.duration:g} s simulated = '
-          f'{steps} steps per run, sizes {args.sizes}, repeats={args.repeats}')
+          f'{steps} steps per run, sizes {args.sizes}, repeats={args.repeats}, '
+          f'transport {args.transport}')
     names = list(EXECUTORS)
     results: dict[tuple[int, str, bool], list[dict]] = {}
     with tempfile.TemporaryDirectory(prefix='bench_graph_') as bag_dir:
@@ -262,7 +269,8 @@ def main(argv: list[str] | None = None) -> int:
                         for record in (False, True):
                             tag = f'n{n}_{"rec" if record else "norec"}_{rep}_{exe[:6]}'
                             results.setdefault((n, exe, record), []).append(
-                                one_run(n, args.duration, record, bag_dir, tag))
+                                one_run(n, args.duration, record, bag_dir, tag,
+                                        args.transport))
                 print(f'  N = {n}: repeat {rep + 1}/{args.repeats} done '
                       f'({time.perf_counter() - start:.0f} s)', file=sys.stderr, flush=True)
     core = {n: core_decision_time(n, args.repeats) for n in args.sizes}
@@ -357,7 +365,8 @@ def main(argv: list[str] | None = None) -> int:
         print(transport_limit.json_line({
             'script': 'bench_graph', 'strategy': STRATEGY, 'seed': SEED,
             'duration_s': args.duration, 'steps_per_run': steps, 'repeats': args.repeats,
-            'load_start': load_start, 'load_end': load_average(), 'cpus': os.cpu_count(),
+            'transport': args.transport, 'load_start': load_start,
+            'load_end': load_average(), 'cpus': os.cpu_count(),
             'lockstep': rows, 'limit': limits,
             'not_measured': 'latency p50/p99 and missed deadlines: realtime only '
                             '(scripts/bench_transport.py)'}))

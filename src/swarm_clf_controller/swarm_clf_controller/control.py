@@ -161,6 +161,8 @@ def stale_obstacles(stale: np.ndarray, stamp_ns: int, last_xy: np.ndarray,
         (M, 2) obstacles and (M,) margins [m], or (None, None) when there is none.
 
     """
+    if len(stale) == 0:
+        return None, None  # the usual step: nobody stale, no array work
     stale = stale[~np.isnan(last_xy[stale, 0])]
     if stale.size == 0:
         return None, None

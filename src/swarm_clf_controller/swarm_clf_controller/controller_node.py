@@ -55,6 +55,7 @@ import time
 
 import numpy as np
 from rclpy.clock import Clock, ClockType
+from std_msgs.msg import Header
 from swarm_clf_controller.control import (Backlog, control_config, link_config,
                                           plant_latency, stale_obstacles, too_close_warning)
 from swarm_clf_controller.specs import node_specs
@@ -223,8 +224,9 @@ class ControllerNode(SwarmNode):
                 'agree on it while the current one has been silent for pose_timeout',
                 throttle_duration_sec=2.0)
             return closed
-        for index, fate in zip(robots.tolist(), fates):
-            self._fate(index, stamp_ns, fate)
+        if fates.count(Offer.ACCEPTED) != len(fates):  # _fate does nothing for ACCEPTED
+            for index, fate in zip(robots.tolist(), fates):
+                self._fate(index, stamp_ns, fate)
         return closed
 
     def _offer(self, index: int, stamp_ns: int, row: np.ndarray) -> None:
@@ -244,9 +246,10 @@ class ControllerNode(SwarmNode):
                     throttle_duration_sec=2.0)
             return
         closed = self._join(index, stamp_ns, row)
-        if closed and self._robot_subs and self._lagging(closed[-1]):
-            closed += self._take_queued_poses()
-        self._decide_newest(closed)
+        if closed:  # else nothing to decide (N - 1 of N poses of a step, per robot)
+            if self._robot_subs and self._lagging(closed[-1]):
+                closed += self._take_queued_poses()
+            self._decide_newest(closed)
 
     def _join(self, index: int, stamp_ns: int, row: np.ndarray) -> list[PoseSet]:
         """Offer one robot's pose to the join, act on its fate; return the sets closed."""
@@ -257,8 +260,10 @@ class ControllerNode(SwarmNode):
 
     def _lagging(self, pose_set: PoseSet) -> bool:
         """Return whether a set just closed is already a period old (a backlog behind it)."""
+        if not self._stamps_in_clock:
+            return False  # lockstep: the stamps are simulated time, no clock to read
         age = self.get_clock().now().nanoseconds - pose_set.stamp_ns
-        return self._stamps_in_clock and age > int(round(self.params.T * 1e9))
+        return age > int(round(self.params.T * 1e9))
 
     def _take_queued_poses(self) -> list[PoseSet]:
         """Join every per-robot pose already queued, in stamp order; return the sets closed."""
@@ -429,16 +434,15 @@ class ControllerNode(SwarmNode):
                 poses, ready = self.links.poses_for_decision(full)
                 present, obstacles, margins = np.arange(n), None, None
             shield = self._values['shield']
+            shielded = shield_applies(self.strategy, shield)
             try:
                 if not ready:
                     raise _NotReady()
                 result = decide(self.strategy, poses, self.params, target=self.target,
                                 shield=shield, obstacles=obstacles, margins=margins,
-                                bounds=(self.bounds if shield_applies(self.strategy, shield)
-                                        else None),
+                                bounds=self.bounds if shielded else None,
                                 kernel=self._values['kernel'],
-                                shield_margin=(self._values['shield_margin']
-                                               if shield_applies(self.strategy, shield)
+                                shield_margin=(self._values['shield_margin'] if shielded
                                                else 0.0))
             except _NotReady:
                 pass  # links: not every robot's pose has arrived yet, all mode 0
@@ -456,23 +460,16 @@ class ControllerNode(SwarmNode):
         else:
             self.get_logger().warn('fewer than 2 robots report: all robots mode 0',
                                    throttle_duration_sec=5.0)
-        msg = SwitchingString()
-        msg.header.stamp = time_from_ns(pose_set.stamp_ns)
-        msg.strategy = self.strategy
-        msg.modes = modes.tolist()
-        msg.g = g.tolist()
-        msg.v = v
-        msg.v_dot = v_dot
-        msg.stale = [int(i) for i in pose_set.stale]
-        msg.demoted = [int(i) for i in demoted]
+        # Every field given at once: no default header, strings and arrays built to be
+        # replaced (a third of the message's cost at N = 6).
+        msg = SwitchingString(
+            header=Header(stamp=time_from_ns(pose_set.stamp_ns)), strategy=self.strategy,
+            modes=modes.tolist(), g=g.tolist(), v=v, v_dot=v_dot,
+            stale=[int(i) for i in pose_set.stale], demoted=[int(i) for i in demoted])
         msg.compute_time = time.perf_counter() - start
-        self._compute_times.append(msg.compute_time)
-        if self._stamps_in_clock and not self.clocked:
-            self.health.step((self.get_clock().now().nanoseconds - pose_set.stamp_ns) * 1e-9)
-        else:
-            self.health.step(msg.compute_time)
         age = self._is_old(pose_set) if recheck else None
         if age is not None:
+            self._note_decision(msg, pose_set.stamp_ns)
             self._drop(pose_set, f'{age:.3f} s old once decided, more than max_pose_age = '
                        f'{self._values["max_pose_age"]} s', age)
             return msg
@@ -482,7 +479,17 @@ class ControllerNode(SwarmNode):
         self._last_message = msg
         self._duplicates = 0
         self._publish(msg)
+        # The statistics once the bits are out: nothing that waits for them waits for this.
+        self._note_decision(msg, pose_set.stamp_ns)
         return msg
+
+    def _note_decision(self, msg: SwitchingString, stamp_ns: int) -> None:
+        """Count a decision in the statistics and the health (its latency, see __init__)."""
+        self._compute_times.append(msg.compute_time)
+        if self._stamps_in_clock and not self.clocked:
+            self.health.step((self.get_clock().now().nanoseconds - stamp_ns) * 1e-9)
+        else:
+            self.health.step(msg.compute_time)
 
     def _stale_obstacles(self, pose_set) -> tuple[np.ndarray | None, np.ndarray | None]:
         """Return the stale robots' last positions and margins (`control.stale_obstacles`)."""
