@@ -27,7 +27,7 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 import time
-from typing import Callable
+from typing import Any, Callable, Sequence
 
 import rclpy
 from rclpy.context import Context
@@ -102,7 +102,9 @@ def _wake_on_step(sim: PlantNode) -> list[Future]:
 def run_graph(config: GraphConfig, *,
               progress: Callable[[int, int | None], None] | None = None,
               wall_timeout: float | None = None, domain_id: int | None = None,
-              log_level: str = 'info') -> GraphRun:
+              log_level: str = 'info',
+              extra_nodes: Sequence[Callable[[Context, dict[str, dict[str, Any]]], Node]] = ()
+              ) -> GraphRun:
     """Run the plant, controller and metrics nodes in lockstep for `config.duration`.
 
     Args:
@@ -115,6 +117,11 @@ def run_graph(config: GraphConfig, *,
         domain_id: ROS domain of this run (default: ROS_DOMAIN_ID); parallel runs on one
             machine need one each, or their topics would mix.
         log_level: ROS log level of the three nodes (e.g. 'warn' for batch runs).
+        extra_nodes: Further nodes of the graph (e.g. swarm_robots' cmd_vel_adapter
+            between the controller and a plant with command_input cmd_vel): each is
+            called with the run's context and `node_parameters`' values, after the
+            recorder and the controller and before the plant, and its node spins with
+            them and is closed with them.
 
     Returns:
         A GraphRun with the bag path, the metrics message of the final step and the
@@ -142,6 +149,8 @@ def run_graph(config: GraphConfig, *,
         controller = ControllerNode(context=context, namespace=config.namespace,
                                     parameter_overrides=overrides['controller_node'])
         nodes.append(controller)
+        for make in extra_nodes:
+            nodes.append(make(context, values))
         sim = make_plant(context=context, namespace=config.namespace,
                          parameter_overrides=overrides[config.plant])
         nodes.append(sim)
