@@ -136,12 +136,16 @@ def test_a_recorder_two_seconds_late_in_realtime_names_the_steps_it_missed(tmp_p
         miss = record['missed'][f'/robot_{i}/pose']
         assert miss['estimated'] and miss['expected'] == steps
         # The recorder came about 2 s (60 steps) late: those steps, from step 0, are gone.
-        # The count is exact; where they were is estimated from the stamps, which a late
-        # timer on a loaded machine stretches (and a stretched step looks like a gap).
+        # The count is exact; where they were is estimated from the stamps, in periods. A
+        # plant whose timer runs late on a loaded machine skips periods (it does not catch
+        # up), so the missed steps span at least as many periods, more under load, and a
+        # skipped period later in the run looks like a gap too (seen at load 6: 44 steps
+        # missed over the first 62 periods, and 6 skipped periods later).
         missed = steps - miss['recorded']
         assert 30 <= missed < steps - 60, miss
-        (first, last), *_ = miss['steps']
-        assert first == 0 and abs((last + 1) - missed) <= max(3, missed // 5), miss
+        (first, last), *later = miss['steps']
+        assert first == 0 and last + 1 >= missed - 3, miss
+        assert all(b - a < last - first for a, b in later), miss  # later gaps: shorter
     assert '/robot_0/pose' in err and 'misses steps' in err
     analyzed = subprocess.run(
         [sys.executable, '-m', 'swarm_analysis.analyze_cli', str(tmp_path / 'late'),
