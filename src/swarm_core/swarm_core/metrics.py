@@ -23,6 +23,7 @@ same np.hypot distance, so they agree exactly.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -44,11 +45,25 @@ __all__ = [
     'kappa',
     'min_pair_distance',
     'modified_dispersion',
+    'pair_indices',
     'second_moment',
 ]
 
 #: Largest N for which the pair searches use dense (B, N, N) arrays.
 DENSE_MAX_N = 64
+
+
+@lru_cache(maxsize=DENSE_MAX_N + 1)
+def pair_indices(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Return the pairs i < j of n robots, ``np.triu_indices(n, 1)``, read-only and cached.
+
+    The dense pair searches ask for the same few N at every step; building the indices
+    is most of their cost at small N (about 25 us each at N = 6).
+    """
+    i, j = np.triu_indices(n, 1)
+    i.flags.writeable = False
+    j.flags.writeable = False
+    return i, j
 
 
 class Metrics(NamedTuple):
@@ -183,7 +198,7 @@ def close_pairs(positions: np.ndarray, radius: float) -> tuple[np.ndarray, np.nd
     positions = np.asarray(positions, dtype=np.float64)[:, :2]
     n = positions.shape[0]
     if n <= DENSE_MAX_N:
-        i, j = np.triu_indices(n, 1)
+        i, j = pair_indices(n)
     else:
         # Slightly inflated radius so no pair the exact test keeps is lost to the tree's
         # own rounding; the exact test below decides.
@@ -212,7 +227,7 @@ def collision_events(poses: np.ndarray, r: float) -> tuple[int, int]:
     if k == 0 or n < 2:
         return 0, 0
     if n <= DENSE_MAX_N:
-        i, j = np.triu_indices(n, 1)
+        i, j = pair_indices(n)
         d = np.hypot(poses[:, i, 0] - poses[:, j, 0], poses[:, i, 1] - poses[:, j, 1])
         hit = d < 2.0 * r
         onsets = int(hit[0].sum()) + int((hit[1:] & ~hit[:-1]).sum())
@@ -252,7 +267,7 @@ def kappa(poses: np.ndarray, r: float) -> float | np.ndarray:
         return _out(reach.sum(axis=-1).max(axis=-1) / n, batch)
     if n <= DENSE_MAX_N:
         # All runs at once: node b * n + i of one graph is robot i of run b.
-        iu, ju = np.triu_indices(n, 1)
+        iu, ju = pair_indices(n)
         d = np.hypot(p[:, iu, 0] - p[:, ju, 0], p[:, iu, 1] - p[:, ju, 1])
         run, pair = np.nonzero(d < 4.0 * r)
         i = iu[pair] + run * n
@@ -284,7 +299,7 @@ def min_pair_distance(poses: np.ndarray) -> float | np.ndarray:
     p, batch = _positions(poses)
     nb, n = p.shape[:2]
     if n <= DENSE_MAX_N:
-        i, j = np.triu_indices(n, 1)
+        i, j = pair_indices(n)
         d = np.hypot(p[:, i, 0] - p[:, j, 0], p[:, i, 1] - p[:, j, 1])
         return _out(d.min(axis=-1), batch)
     out = np.empty(nb)
@@ -312,7 +327,7 @@ def collision_count(poses: np.ndarray, r: float) -> int | np.ndarray:
     p, batch = _positions(poses)
     nb, n = p.shape[:2]
     if n <= DENSE_MAX_N:
-        i, j = np.triu_indices(n, 1)
+        i, j = pair_indices(n)
         d = np.hypot(p[:, i, 0] - p[:, j, 0], p[:, i, 1] - p[:, j, 1])
         counts = (d < 2.0 * r).sum(axis=-1)
     else:

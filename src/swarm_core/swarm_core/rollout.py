@@ -244,7 +244,7 @@ class _Overlaps:
     def onsets(self, poses: np.ndarray, r: float) -> np.ndarray:
         n = poses.shape[1]
         if n <= mt.DENSE_MAX_N:
-            i, j = np.triu_indices(n, 1)
+            i, j = mt.pair_indices(n)
             d = np.hypot(poses[:, i, 0] - poses[:, j, 0], poses[:, i, 1] - poses[:, j, 1])
             hit = d < 2.0 * r
             new = hit if self.previous is None else hit & ~self.previous

@@ -90,6 +90,7 @@ from typing import NamedTuple, Sequence
 import numpy as np
 from scipy.spatial import cKDTree
 from swarm_core.dynamics import step_unchecked
+from swarm_core.metrics import pair_indices
 from swarm_core.params import SwarmClfError, SwarmParams
 
 __all__ = ['Bounds', 'DENSE_MAX_N', 'OffsetCollider', 'STRAIGHT_RADIUS', 'ShieldResult',
@@ -402,7 +403,7 @@ def _candidates(points: np.ndarray, run: np.ndarray, radius: float,
                 n: int) -> tuple[np.ndarray, np.ndarray]:
     """Pairs (i < j, flat indices) of one run closer than `radius` at the start."""
     if n <= DENSE_MAX_N:
-        a, b = np.triu_indices(n, 1)
+        a, b = pair_indices(n)
         runs = points.shape[0] // n
         i = (np.arange(runs)[:, None] * n + a[None, :]).ravel()
         j = (np.arange(runs)[:, None] * n + b[None, :]).ravel()
