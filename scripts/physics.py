@@ -473,7 +473,7 @@ def markdown(groups: list[dict[str, Any]], mism: list[dict[str, Any]], status: s
             for noise in NOISES:
                 tag = f'lat{lat}_noise{noise * 1e3:g}mm'
                 i = by.get(f'n{n}_clf_ca_mujoco_{tag}')
-                r = by.get(f'n{n}_clf_ca_robust_mujoco_{tag}')
+                r = by.get(f'n{n}_{label("clf_ca", "robust", True)}_mujoco_{tag}')
                 if not i or not r or not (i['runs'] or r['runs']):
                     continue
                 lines.append(
