@@ -20,8 +20,10 @@ process, without a ROS graph: the pure core law on the poses a motion capture gi
 (--latency periods late, uniform noise within --noise m on x and y and 5 rad/m times it
 on theta) and `swarm_mujoco.model.MujocoSwarm` as the plant
 (`swarm_mujoco.runs.physics_run`; --plant kinematic: the core's `step`). --shield off is
-the paper's exact law, ideal the exact shield (margin 0), robust the shield with
-mujoco_plant's declared pose error as its margin. A progress bar goes to stderr; the last
+the paper's exact law, ideal the exact shield (margin 0) on the poses as measured, robust
+the poses brought forward through the bits already sent (the controller's plant_latency)
+and the shield with mujoco_plant's compensated declared pose error as its margin, as the
+robust cells of `make physics`. A progress bar goes to stderr; the last
 line on stdout is one JSON object: ``runs``, ``runs_with_contact`` (runs with a physical
 contact between robot discs; null on the kinematic plant), ``min_distance_over_r`` (the
 least centre distance over all runs and steps, in units of r), ``mean_delta_tilde`` and
@@ -54,7 +56,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                         help=f'bound of the uniform noise on x and y, m (0); on theta '
                         f'{NOISE_THETA_PER_XY:g} rad/m times it')
     parser.add_argument('--shield', choices=SHIELDS, default='robust',
-                        help='off, ideal (margin 0) or robust (the declared bound) (robust)')
+                        help='off, ideal (margin 0) or robust (poses brought forward, the '
+                        'compensated declared bound) (robust)')
     parser.add_argument('--strategy', default='clf_ca', choices=STRATEGIES,
                         help='strategy (clf_ca)')
     parser.add_argument('--duration', type=float, default=40.0, help='s per run (40)')
@@ -86,7 +89,8 @@ def main(argv: list[str] | None = None) -> int:
     progress(0, args.runs, 0, started)
     for seed in range(args.seed, args.seed + args.runs):
         record = physics_run(args.num_robots, seed, args.strategy, args.shield, args.latency,
-                             args.noise, duration=args.duration, plant=args.plant)
+                             args.noise, duration=args.duration, plant=args.plant,
+                             compensate=args.shield == 'robust')
         records.append(record)
         contacts += bool(record['contacts'])
         progress(len(records), args.runs, contacts, started)
