@@ -31,11 +31,12 @@ first, then N = 20, then N = 50; each physics cell followed by its kinematic one
 The store (--store, docs/physics/runs/): one JSONL file per cell, one line per finished
 run (appended and flushed as it finishes). A restart skips the seeds a cell holds; a
 truncated last line (a run cut by a kill) is dropped with a warning and run again.
-Ctrl-C stops cleanly: the runs still in flight finish and are kept (Ctrl-C again
-abandons them). --report-only writes docs/physics/ from the store without running:
-summary.json (schema swarm_clf.summary/1, one group per cell, with plant, latency,
-noise_xy, shield, runs_with_contact, contacts_total, and complete = false for a cell
-with fewer runs than asked), summary.csv, physics.md and physics.png.
+Ctrl-C (SIGINT or SIGTERM, also in the background) stops cleanly: the runs still in
+flight finish and are kept (Ctrl-C again abandons them). --report-only writes
+docs/physics/ from the store without running: summary.json (schema
+swarm_clf.summary/1, one group per cell, with plant, latency, noise_xy, shield,
+runs_with_contact, contacts_total, and complete = false for a cell with fewer runs than
+asked), summary.csv, physics.md and physics.png.
 """
 
 from __future__ import annotations
@@ -417,8 +418,8 @@ def markdown(groups: list[dict[str, Any]], mism: list[dict[str, Any]], status: s
         "with the core's `step` as the plant. Table 2 set-up: T = 0.033 s, 40 s, "
         'initial poses `random_poses(N, seed, 3.2 m x 2.0 m)`, seeds 0..runs-1. Ideal '
         'shield (clf_ca): margin 0, on the poses as measured; robust (clf_ca_robust+comp): '
-        'the poses brought forward through the bits already sent (as the controller\'s '
-        '`plant_latency` does, `swarm_core.latency.PlantLatency`), margin = mujoco_plant\'s '
+        "the poses brought forward through the bits already sent (as the controller's "
+        "`plant_latency` does, `swarm_core.latency.PlantLatency`), margin = mujoco_plant's "
         'compensated declared pose error (`swarm_mujoco.mismatch.declared_pose_error(..., '
         'compensated=True)`) of the latency and noise. '
         'Collisions: pairs starting to be closer than 2 r (as swarm_analyze counts '
@@ -428,7 +429,7 @@ def markdown(groups: list[dict[str, Any]], mism: list[dict[str, Any]], status: s
         'What the robust shield assumes: over each period every true centre stays within '
         "the margin of the kinematic model's path from the pose brought forward (the "
         'compensated bound: latency + 1 periods of the model error measured at the '
-        'default physical constants, the heading errors\' turn of the later chords, plus '
+        "default physical constants, the heading errors' turn of the later chords, plus "
         'the noise bound), and every bit sent arrives. It guarantees nothing for '
         'unbounded noise, a latency beyond the declared one, other physical constants, or '
         'once bodies touch. sa has no shield: its own stop keeps bodies from overlapping '
@@ -519,10 +520,10 @@ def figure(groups: list[dict[str, Any]], path: Path) -> None:
                              squeeze=False)
     conditions = [(lat, noise) for lat in LATENCIES for noise in NOISES]
     ticks = [f'L{lat}\n{noise * 1e3:g} mm' for lat, noise in conditions] + ['sa']
-    series = [('clf_ca', 'mujoco', 'ideal, physics'), ('clf_ca_robust', 'mujoco',
-                                                       'robust, physics'),
+    robust = label('clf_ca', 'robust', True)
+    series = [('clf_ca', 'mujoco', 'ideal, physics'), (robust, 'mujoco', 'robust, physics'),
               ('clf_ca', 'kinematic', 'ideal, kinematic'),
-              ('clf_ca_robust', 'kinematic', 'robust, kinematic')]
+              (robust, 'kinematic', 'robust, kinematic')]
     by = {(g['num_robots'], g['strategy'], g['plant'], g['latency'], g['noise_xy']): g
           for g in groups}
     width = 0.2
@@ -623,6 +624,11 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
+def _interrupt(signum: int, frame: Any) -> None:
+    """Stop as Ctrl-C does (SIGTERM, or SIGINT where a background shell ignored it)."""
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the grid (what the store lacks), then write the report."""
     args = parse_args(argv)
@@ -633,7 +639,15 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(f'no cell matches {args.cells!r}')
     finished = True
     if not args.report_only:
-        finished = run_grid(cells, args.store, args.duration, args.workers)
+        # A job started in the background (`make physics &`, nohup) inherits SIGINT
+        # ignored: SIGINT and SIGTERM both stop it as Ctrl-C does, keeping the runs done.
+        before = {sig: signal.signal(sig, _interrupt)
+                  for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            finished = run_grid(cells, args.store, args.duration, args.workers)
+        finally:
+            for sig, handler in before.items():
+                signal.signal(sig, handler)
     if not args.no_report:
         report(cells, args.store, args.out, args.duration, args.mismatch_periods)
     return 0 if finished else 130
